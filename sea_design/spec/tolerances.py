@@ -21,6 +21,7 @@ from pydantic import BaseModel, ConfigDict, TypeAdapter, ValidationError
 
 from sea_design.spec.errors import SpecError, UnitError
 from sea_design.spec.model import Spec
+from sea_design.spec.rules import rule_failures
 from sea_design.spec.scenario import Scenario
 from sea_design.spec.units import Dimension, parse_quantity
 
@@ -407,7 +408,8 @@ MAX_EXPLAINED = 20
 def validate_rows(spec: Spec, samples: dict[str, np.ndarray]) -> tuple[np.ndarray, dict[int, str]]:
     """Which of N variant specs (``samples``: section.field -> N values) :func:`spec_variant` accepts, without
     building them: each field's bounds on the whole array at once, then the changed sections' cross-field
-    rules row by row on a light view (about 10 us a row, against 150 us for a variant spec).
+    rules on the arrays, a pass per branch the rows take (:func:`sea_design.spec.rules.rule_failures`; a row by
+    row run cost about 5 us a row, a variant spec 150 us).
 
     Returns the (N,) validity mask and the first problem of each invalid row.
     """
@@ -428,18 +430,13 @@ def validate_rows(spec: Spec, samples: dict[str, np.ndarray]) -> tuple[np.ndarra
         valid &= ~bad
     for section, cols in sections.items():
         old = getattr(spec, section)
+        # a rule that reads no sampled field passes as it does for the spec itself
         rules = [r for r in _rules(type(old)) if _reads(r, old) & set(cols)]
-        if not rules:  # no rule reads a sampled field: each passes as it does for the spec itself
-            continue
         base = dict(old.__dict__)
-        for i in np.nonzero(valid)[0]:
-            view = types.SimpleNamespace(**{**base, **{k: _py(v[i]) for k, v in cols.items()}})
-            try:
-                for rule in rules:
-                    rule(view)
-            except (ValueError, AssertionError) as err:
+        for rule in rules:
+            for i, message in sorted(rule_failures(rule, base, cols, np.nonzero(valid)[0]).items()):
                 valid[i] = False
-                errors[int(i)] = f"{section}: {err}" if len(errors) < MAX_EXPLAINED else f"{section}: cross-field rule"
+                errors[i] = f"{section}: {message}" if len(errors) < MAX_EXPLAINED else f"{section}: cross-field rule"
     return valid, errors
 
 
@@ -467,10 +464,6 @@ def _reads(rule, section: BaseModel) -> set[str]:
     except Exception:  # the rule does something a plain view cannot: treat it as reading everything
         return set(section.__dict__)
     return rec.read
-
-
-def _py(x):
-    return x.item() if hasattr(x, "item") else x
 
 
 def _field_ok(cls, name: str, values: np.ndarray) -> np.ndarray:
