@@ -158,8 +158,17 @@ class _B:
 def _unique(D, prefix: str):
     """The designs' distinct rows of the fields starting with prefix: (sub-arrays, inverse index)."""
     keys = [k for k in D if k.startswith(prefix)]
-    rows = np.ascontiguousarray(np.column_stack([D[k] for k in keys]))
-    # A 64-bit hash of each row's bytes sorts far faster than np.unique(axis=0); checked, with a fallback.
+    uniq, inverse = distinct_rows(np.column_stack([D[k] for k in keys]))
+    return {k: uniq[:, i] for i, k in enumerate(keys)}, inverse
+
+
+def distinct_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct rows of a 2-D float array and the inverse index: ``uniq[inverse]`` is ``rows``, bit for bit.
+
+    A 64-bit hash of each row's bytes sorts far faster than ``np.unique(axis=0)``; a collision is caught
+    by comparing the rebuilt rows, and then the rows are sorted instead.
+    """
+    rows = np.ascontiguousarray(rows, dtype=float)
     mult = (np.arange(1, rows.shape[1] + 1, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)) | np.uint64(1)
     with np.errstate(over="ignore"):
         h = (rows.view(np.uint64) * mult).sum(axis=1, dtype=np.uint64)
@@ -169,7 +178,7 @@ def _unique(D, prefix: str):
     if not np.array_equal(uniq[inverse].view(np.uint64), rows.view(np.uint64)):  # a collision: sort the rows
         uniq, inverse = np.unique(rows, axis=0, return_inverse=True)
         inverse = inverse.reshape(-1)
-    return {k: uniq[:, i] for i, k in enumerate(keys)}, inverse
+    return uniq, inverse
 
 
 def _scatter(b: _B, sub: _B, inverse) -> None:
@@ -385,7 +394,11 @@ def trochoid_clearance(t) -> np.ndarray:
     corners = [k * 2 * np.pi / Zp + sgn * psi_tip for k in range(-2, 3) for sgn in (-1.0, 1.0)]
     P = np.column_stack([m * Zr / 2, t["d_b"]["ring"] / 2, t["d_a"]["ring"] / 2, e_r, ra_p, t["a_pr"], Zp, Zr,
                          inv(a), *[f(c) for c in corners for f in (np.cos, np.sin)]])
-    return K.refined_min_kernel(K.TROCHOID, P, 2 * (2 * np.pi / Zr), TROCHOID_COARSE, ZOOM_STEPS, False)
+    # The gap depends on the tooth geometry alone: a study that varies other fields scans one train, not N.
+    rows, inverse = distinct_rows(P)
+    gap = K.refined_min_kernel(np.array([K.TROCHOID]), rows, 2 * (2 * np.pi / rows[:, 7]), TROCHOID_COARSE,
+                               ZOOM_STEPS, False)
+    return gap[inverse, 0]
 
 
 def form_factors_iso6336(z, x, alpha, hfP, rhofP, ds=0.0, k=0.0):
@@ -573,9 +586,15 @@ def printed_trains(Dg, tu) -> dict:
     return {k: v if k == "rack_tip" else np.where(no_rack, np.nan, v) for k, v in out.items()}
 
 
+#: Gearbox fields read per design (from D, after the per-train figures), not per distinct train: a study that
+#: varies them still computes each gear train once. A per-train calculator that read one would fail loudly.
+_PER_DESIGN = frozenset({"gearbox.face_width", "gearbox.housing_outer_diameter", "gearbox.root_stress_limit",
+                         "gearbox.safety_factor"})
+
+
 def gear_train_batch(D, b: _B, tau_out) -> None:
     """Every planetary check of checks._gear_train, for N designs."""
-    Dg, inv_g = _unique({k: v for k, v in D.items() if k.startswith("gearbox.")}, "gearbox.")
+    Dg, inv_g = _unique({k: v for k, v in D.items() if k.startswith("gearbox.") and k not in _PER_DESIGN}, "gearbox.")
     bg = _B(len(Dg["gearbox.module"]))
     tu = train_batch(Dg)
     gear_geometry_checks(Dg, bg, tu)
@@ -933,16 +952,16 @@ def _element_group(D, idx, sliders: int, extrema: bool = True) -> dict:
     from sea_design.calc import batch_kernels as K
 
     rows = _spring_rows(lay, k, L0, captured)
-
-    def scan(kind):
-        return K.refined_min_kernel(kind, rows, rng, COARSE_POINTS, ZOOM_STEPS, True)
     # the centreline's minimum is a check's (layout.spring_inner): always computed; the rest is derived only
-    out["centerline_min"] = scan(K.CENTERLINE)
+    kinds = [K.CENTERLINE] + ([K.RATE, K.RATE_NEG, K.CENTERLINE_NEG] if extrema else []) + \
+        ([K.SPRING_GAPS] if sliders >= 2 else [])
+    scans = dict(zip(kinds, K.refined_min_kernel(np.array(kinds), rows, rng, COARSE_POINTS, ZOOM_STEPS, True).T))
+    out["centerline_min"] = scans[K.CENTERLINE]
     if extrema:
-        out.update(rate_min=scan(K.RATE), rate_max=-scan(K.RATE_NEG), centerline_max=-scan(K.CENTERLINE_NEG))
+        out.update(rate_min=scans[K.RATE], rate_max=-scans[K.RATE_NEG], centerline_max=-scans[K.CENTERLINE_NEG])
     else:
         out.update({key: np.full(len(k), np.nan) for key in ("rate_min", "rate_max", "centerline_max")})
-    out["gap"] = scan(K.SPRING_GAPS) if sliders >= 2 else np.full(len(k), np.nan)
+    out["gap"] = scans[K.SPRING_GAPS] if sliders >= 2 else np.full(len(k), np.nan)
     return out
 
 

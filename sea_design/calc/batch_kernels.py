@@ -79,31 +79,30 @@ def _point_seg2(px, py, ax, ay, abx, aby, ab2):
 
 @njit(cache=True)
 def _crossing_or_nearest2(P, Q, n, m):
-    """0 if an edge of P properly crosses an edge of Q, else the smallest squared distance of a corner of
-    either to an edge of the other: segment_distance over every edge pair, each orientation and point-to-edge
-    distance computed once (the same numbers, in fewer operations)."""
-    oq = np.empty((4, 4))  # orientation of Q's corner j to P's edge i
-    op = np.empty((4, 4))  # orientation of P's corner i to Q's edge j
+    """0 if one of P's first n edges properly crosses one of Q's first m edges, else the smallest squared
+    distance of a corner of either to an edge of the other: segment_distance over every edge pair, with
+    each point-to-edge distance computed once (the same numbers in fewer operations; no scratch arrays)."""
     N, M = P.shape[0], Q.shape[0]
+    for i in range(n):
+        ax, ay, bx, by = P[i, 0], P[i, 1], P[(i + 1) % N, 0], P[(i + 1) % N, 1]
+        for j in range(m):
+            cx, cy, dx, dy = Q[j, 0], Q[j, 1], Q[(j + 1) % M, 0], Q[(j + 1) % M, 1]
+            if (_orient(ax, ay, bx, by, cx, cy) * _orient(ax, ay, bx, by, dx, dy) < 0
+                    and _orient(cx, cy, dx, dy, ax, ay) * _orient(cx, cy, dx, dy, bx, by) < 0):
+                return 0.0
     best = math.inf
     for i in range(n):
         ax, ay = P[i, 0], P[i, 1]
         abx, aby = P[(i + 1) % N, 0] - ax, P[(i + 1) % N, 1] - ay
         ab2 = abx * abx + aby * aby
         for j in range(M):
-            oq[i, j] = abx * (Q[j, 1] - ay) - aby * (Q[j, 0] - ax)
             best = min(best, _point_seg2(Q[j, 0], Q[j, 1], ax, ay, abx, aby, ab2))
     for j in range(m):
         ax, ay = Q[j, 0], Q[j, 1]
         abx, aby = Q[(j + 1) % M, 0] - ax, Q[(j + 1) % M, 1] - ay
         ab2 = abx * abx + aby * aby
         for i in range(N):
-            op[j, i] = abx * (P[i, 1] - ay) - aby * (P[i, 0] - ax)
             best = min(best, _point_seg2(P[i, 0], P[i, 1], ax, ay, abx, aby, ab2))
-    for i in range(n):
-        for j in range(m):
-            if oq[i, j] * oq[i, (j + 1) % M] < 0 and op[j, i] * op[j, (i + 1) % N] < 0:
-                return 0.0
     return best
 
 
@@ -125,28 +124,39 @@ def polygon_distance_scalar(P, Q, skip_above):
 
 
 @njit(cache=True)
-def _nearest_first(polys, offset, Q, lower, step):
+def _circles(polys):
+    """:func:`_circle` of each polygon of a sequence (C, corners, 2): (C, 3), computed once per body."""
+    out = np.empty((polys.shape[0], 3))
+    for c in range(polys.shape[0]):
+        out[c, 0], out[c, 1], out[c, 2] = _circle(polys[c])
+    return out
+
+
+@njit(cache=True)
+def _nearest_first(polys, circ, offset, Q, qc, lower, step, scale, cap):
     """The smallest of polygon_distance(polys[c], Q) - offset over a sequence of polygons c (a body at the
-    scan's angles), exact: the one nearest by its corner circle first, then in order each whose lower bound
-    can still beat the best so far. Two bounds: the corner circles' gap, and the last distance computed less
-    how far the corners have moved since (``step[c]``: the most any corner moves from c - 1 to c; the
-    distance of two sets changes by no more than that). ``lower`` is scratch space of len(polys) at least."""
+    scan's angles), exact where it is below ``cap`` (a running minimum the caller already has; inf where no
+    polygon can beat it): the one nearest by its corner circle first, then in order each whose lower bound
+    can still beat the best so far. Two bounds: the corner circles' gap (``circ``: :func:`_circles` of polys,
+    ``qc``: Q's circle), and the last distance computed less how far the corners have moved since
+    (``scale * step[c]``: the most any corner moves from c - 1 to c; the distance of two sets changes by no
+    more than that). ``lower`` is scratch space of len(polys) at least."""
     C = polys.shape[0]
-    qx, qy, qr = _circle(Q)
     first = 0
     for c in range(C):
-        px, py, pr = _circle(polys[c])
-        lower[c] = math.sqrt((px - qx) ** 2 + (py - qy) ** 2) - pr - qr - offset
+        lower[c] = math.sqrt((circ[c, 0] - qc[0]) ** 2 + (circ[c, 1] - qc[1]) ** 2) - circ[c, 2] - qc[2] - offset
         if lower[c] < lower[first]:
             first = c
+    if lower[first] >= cap * (1 + 1e-9) + 1e-12:  # not one of them can come nearer than the running minimum
+        return math.inf
     best = polygon_distance_scalar(polys[first], Q, math.inf) - offset
     last, moved = -math.inf, 0.0
     for c in range(C):
-        moved += step[c]
+        moved += scale * step[c]
         if c == first:
             last, moved = best, 0.0
             continue
-        if max(lower[c], last - moved) < best * (1 + 1e-9) + 1e-12:
+        if max(lower[c], last - moved) < min(best, cap) * (1 + 1e-9) + 1e-12:
             last, moved = polygon_distance_scalar(polys[c], Q, math.inf) - offset, 0.0
             best = min(best, last)
     return best
@@ -159,14 +169,15 @@ def _layout_polygons(G, S0, theta, phi, r_in, r_out, half_w):
     n, K, s = G.shape[0], theta.shape[0], phi.shape[0]
     segs = np.empty((n * K, 2, 2))
     boxes = np.empty((s, K, 4, 2))
+    cphi, sphi = np.cos(phi), np.sin(phi)
     for k in range(K):
         c, sn = math.cos(theta[k]), math.sin(theta[k])
         for i in range(n):
             segs[i * K + k, 0, 0], segs[i * K + k, 0, 1] = G[i, 0], G[i, 1]
             segs[i * K + k, 1, 0] = S0[i, 0] * c - S0[i, 1] * sn
             segs[i * K + k, 1, 1] = S0[i, 0] * sn + S0[i, 1] * c
-        for j in range(s):
-            ex, ey = math.cos(phi[j] + theta[k]), math.sin(phi[j] + theta[k])
+        for j in range(s):  # the direction phi_j + theta_k by the angle-sum identities (no more trigonometry)
+            ex, ey = cphi[j] * c - sphi[j] * sn, sphi[j] * c + cphi[j] * sn
             tx, ty = -ey, ex
             for q, (r, w) in enumerate(((r_in, -half_w), (r_out, -half_w), (r_out, half_w), (r_in, half_w))):
                 boxes[j, k, q, 0], boxes[j, k, q, 1] = r * ex + w * tx, r * ey + w * ty
@@ -197,21 +208,28 @@ def encoder_room_kernel(posts, box, G, S0, theta, phi, slider_of, r_in, r_out, h
         for k in range(1, K):
             turn[k] = 2 * math.sin(abs(theta[d, k] - theta[d, k - 1]) / 2)
         # the encoder module against every seat post, spring (a segment, less half its coil) and slider
+        qc = np.empty(3)
+        qc[0], qc[1], qc[2] = _circle(box[d])
         best = math.inf
         for i in range(n):
             best = min(best, polygon_distance_scalar(posts[d, i], box[d], best))
-            best = min(best, _nearest_first(segs[i * K:(i + 1) * K], half_od[d], box[d], lower,
-                                            turn * math.hypot(S0[d, i, 0], S0[d, i, 1])))
+            body = segs[i * K:(i + 1) * K]
+            best = min(best, _nearest_first(body, _circles(body), half_od[d], box[d], qc, lower, turn,
+                                            math.hypot(S0[d, i, 0], S0[d, i, 1]), best))
         reach = math.hypot(r_out[d], half_w[d])  # the slider boxes' farthest corner from the axis
+        box_circ = np.empty((s, K, 3))
         for j in range(s):
-            best = min(best, _nearest_first(boxes[j], 0.0, box[d], lower, turn * reach))
+            box_circ[j] = _circles(boxes[j])
+            best = min(best, _nearest_first(boxes[j], box_circ[j], 0.0, box[d], qc, lower, turn, reach, best))
         enc[d] = best
         # every slider against the seat posts of the other sliders' springs
         best = math.inf
         for i in range(n):
+            qc[0], qc[1], qc[2] = _circle(posts[d, i])
             for j in range(s):
                 if slider_of[i] != j:
-                    best = min(best, _nearest_first(boxes[j], 0.0, posts[d, i], lower, turn * reach))
+                    best = min(best, _nearest_first(boxes[j], box_circ[j], 0.0, posts[d, i], qc, lower, turn,
+                                                    reach, best))
         post[d] = best
     return enc, post
 
@@ -251,34 +269,43 @@ def _trochoid_gap(P, psi):
 
 
 @njit(cache=True)
-def _spring_value(P, theta, kind):
-    """At one angle for one design: batch._gaps' smallest gap (SPRING_GAPS), or from batch._curve the smallest
-    |centreline| (CENTERLINE), minus the largest (CENTERLINE_NEG), the tangent rate (RATE) or its negative.
-    P = (n, sliders, od, w, r, k, L0, captured, G (n, 2), S0 (n, 2), slider_of (n), phi (sliders)) flattened."""
-    n, ns = int(P[0]), int(P[1])
-    od, w, r, k, L0, captured = P[2], P[3], P[4], P[5], P[6], P[7] == 1.0
-    g0, s0, so, ph = HEADER, HEADER + 2 * n, HEADER + 4 * n, HEADER + 5 * n
+def _seats(P, theta, Sx, Sy):
+    """The slider seats of a spring element's row P at angle theta into Sx, Sy; returns n."""
+    n = int(P[0])
+    s0 = HEADER + 2 * n
     c, s = math.cos(theta), math.sin(theta)
-    Sx, Sy = np.empty(n), np.empty(n)
     for i in range(n):
         Sx[i] = P[s0 + 2 * i] * c - P[s0 + 2 * i + 1] * s
         Sy[i] = P[s0 + 2 * i] * s + P[s0 + 2 * i + 1] * c
-    if kind != SPRING_GAPS:
-        lo, hi, rate = math.inf, -math.inf, 0.0
-        for i in range(n):
-            gx, gy = P[g0 + 2 * i], P[g0 + 2 * i + 1]
-            L = math.hypot(Sx[i] - gx, Sy[i] - gy)
-            arm = (gx * Sy[i] - gy * Sx[i]) / L
-            lo, hi = min(lo, abs(arm)), max(hi, abs(arm))
-            delta = L0 - L
-            active = captured or delta >= 0.0
-            F = k * delta if active else 0.0
-            rate += (k * arm**2 if active else 0.0) - F * ((gx * Sx[i] + gy * Sy[i]) - arm**2) / L
-        if kind == CENTERLINE:
-            return lo
-        if kind == CENTERLINE_NEG:
-            return -hi
-        return rate if kind == RATE else -rate
+    return n
+
+
+@njit(cache=True)
+def _curve_at(P, theta, Sx, Sy):
+    """batch._curve at one angle for one design: (smallest |centreline|, largest |centreline|, tangent rate).
+    P = (n, sliders, od, w, r, k, L0, captured, G (n, 2), S0 (n, 2), slider_of (n), phi (sliders)) flattened;
+    Sx, Sy: scratch of n values at least, allocated once per design by the caller."""
+    n = _seats(P, theta, Sx, Sy)
+    k, L0, captured = P[5], P[6], P[7] == 1.0
+    lo, hi, rate = math.inf, -math.inf, 0.0
+    for i in range(n):
+        gx, gy = P[HEADER + 2 * i], P[HEADER + 2 * i + 1]
+        L = math.hypot(Sx[i] - gx, Sy[i] - gy)
+        arm = (gx * Sy[i] - gy * Sx[i]) / L
+        lo, hi = min(lo, abs(arm)), max(hi, abs(arm))
+        delta = L0 - L
+        active = captured or delta >= 0.0
+        F = k * delta if active else 0.0
+        rate += (k * arm**2 if active else 0.0) - F * ((gx * Sx[i] + gy * Sy[i]) - arm**2) / L
+    return lo, hi, rate
+
+
+@njit(cache=True)
+def _gaps_at(P, theta, Sx, Sy):
+    """batch._gaps' smallest gap at one angle for one design (row P as in :func:`_curve_at`)."""
+    n = _seats(P, theta, Sx, Sy)
+    ns, od, w, r = int(P[1]), P[2], P[3], P[4]
+    g0, so, ph = HEADER, HEADER + 4 * n, HEADER + 5 * n
     best = math.inf
     for i in range(n):
         for j in range(i + 1, n):
@@ -299,39 +326,71 @@ def _spring_value(P, theta, kind):
 
 
 @njit(cache=True)
-def _value(kind, P, t):
+def _pick(kind, lo, hi, rate):
+    if kind == CENTERLINE:
+        return lo
+    if kind == CENTERLINE_NEG:
+        return -hi
+    return rate if kind == RATE else -rate
+
+
+@njit(cache=True)
+def _value(kind, P, t, Sx, Sy):
+    """The value of one kind at angle t for one design's row P."""
     if kind == TROCHOID:
         return _trochoid_gap(P, t)
-    return _spring_value(P, t, kind)
+    if kind == SPRING_GAPS:
+        return _gaps_at(P, t, Sx, Sy)
+    lo, hi, rate = _curve_at(P, t, Sx, Sy)
+    return _pick(kind, lo, hi, rate)
+
+
+@njit(cache=True)
+def _values(kinds, P, t, Sx, Sy, out):
+    """Every kind's value at angle t into out: the spring curve once for all the curve kinds."""
+    lo, hi, rate, curve = 0.0, 0.0, 0.0, False
+    for q in range(kinds.shape[0]):
+        kind = kinds[q]
+        if kind == TROCHOID or kind == SPRING_GAPS:
+            out[q] = _value(kind, P, t, Sx, Sy)
+            continue
+        if not curve:
+            lo, hi, rate = _curve_at(P, t, Sx, Sy)
+            curve = True
+        out[q] = _pick(kind, lo, hi, rate)
 
 
 @njit(cache=True, parallel=True)
-def refined_min_kernel(kind, P, rng, points, zoom_steps, clip):
-    """batch._refined_min for N designs (rows of P), one design per iteration: the smallest value over
-    [-rng, rng] on ``points`` angles, then zoom_steps halvings of the step around the best angle so far."""
-    N = P.shape[0]
-    out = np.empty(N)
+def refined_min_kernel(kinds, P, rng, points, zoom_steps, clip):
+    """batch._refined_min for N designs (rows of P) and each of ``kinds``, one design per iteration: the
+    smallest value over [-rng, rng] on ``points`` angles (shared by the kinds), then for each kind
+    zoom_steps halvings of the step around its best angle so far. Returns (N, len(kinds))."""
+    N, Q = P.shape[0], kinds.shape[0]
+    out = np.empty((N, Q))
     for d in prange(N):
         R = rng[d]
+        Sx, Sy = np.empty(P.shape[1]), np.empty(P.shape[1])  # scratch for the spring seats, once per design
+        vals, best, best_t = np.empty(Q), np.full(Q, math.inf), np.zeros(Q)
         du = 2.0 / (points - 1)
-        best, best_t = math.inf, 0.0
         for q in range(points):
             u = -1.0 + q * du if q < points - 1 else 1.0  # np.linspace(-1, 1, points)
-            v = _value(kind, P[d], R * u)
-            if v < best or (q == 0):
-                best, best_t = v, R * u
-        h = R * du / 2
-        for _ in range(zoom_steps):
-            tb, vb = best_t, math.inf
-            for sgn in (-1.0, 1.0):
-                t = best_t + h * sgn
-                if clip:
-                    t = min(max(t, -R), R)
-                v = _value(kind, P[d], t)
-                if v < vb:
-                    vb, tb = v, t
-            if vb < best:
-                best, best_t = vb, tb
-            h = h / 2
-        out[d] = best
+            _values(kinds, P[d], R * u, Sx, Sy, vals)
+            for j in range(Q):
+                if vals[j] < best[j] or q == 0:
+                    best[j], best_t[j] = vals[j], R * u
+        for j in range(Q):
+            h = R * du / 2
+            for _ in range(zoom_steps):
+                tb, vb = best_t[j], math.inf
+                for sgn in (-1.0, 1.0):
+                    t = best_t[j] + h * sgn
+                    if clip:
+                        t = min(max(t, -R), R)
+                    v = _value(kinds[j], P[d], t, Sx, Sy)
+                    if v < vb:
+                        vb, tb = v, t
+                if vb < best[j]:
+                    best[j], best_t[j] = vb, tb
+                h = h / 2
+            out[d, j] = best[j]
     return out
