@@ -438,7 +438,7 @@ def lewis_form_factor(z):
 
 def gear_geometry_checks(D, b: _B, t, trochoid: bool = True) -> None:
     """The torque-independent gear checks: concentricity, neighbours, undercut, contact, interference."""
-    m, a = t["m"], t["alpha"]
+    a = t["alpha"]
     b.derive("gearbox.center_distance", t["a_sp"])
     b.check("gearbox.concentricity", np.abs(t["a_sp"] - t["a_pr"]), 1e-6, "<=")
     b.check("gearbox.neighbour_clearance", 2 * t["a_sp"] * np.sin(np.pi / t["N"]) - t["d_a"]["planet"],
@@ -602,16 +602,14 @@ def gear_train_batch(D, b: _B, tau_out) -> None:
                         ("ring", _ring_tip_thickness(tu))):
         bg.check(f"gearbox.tip_thickness_{name}", s_tip, Dg["gearbox.min_feature"])
     _scatter(b, bg, inv_g)
-    t = {k: ({n: x[inv_g] for n, x in v.items()} if isinstance(v, dict) else v[inv_g])
-         for k, v in tu.items() if k != "reach"}
-    m, a = t["m"], t["alpha"]
+    m, d_f_ring = tu["m"][inv_g], tu["d_f"]["ring"][inv_g]
     bw = D["gearbox.face_width"]
     allow = D["gearbox.root_stress_limit"] / D["gearbox.safety_factor"]
     P = _printed_checks(b, Dg, tu, inv_g, tau_out, bw, allow)
     layout_radial_batch(D, b, P)
     b.check("gearbox.face_width", bw / m, MIN_FACE_WIDTH_MODULES)
     b.check("gearbox.print_clearance", D["gearbox.print_clearance"], D["gearbox.min_clearance"])
-    b.check("gearbox.ring_wall", (D["gearbox.housing_outer_diameter"] - t["d_f"]["ring"]) / 2,
+    b.check("gearbox.ring_wall", (D["gearbox.housing_outer_diameter"] - d_f_ring) / 2,
             4 * D["gearbox.min_feature"])
     b.check("gearbox.housing_diameter", D["gearbox.housing_outer_diameter"], D["envelope.diameter"], "<=")
 

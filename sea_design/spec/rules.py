@@ -124,7 +124,7 @@ def rule_failures(rule: Callable, base: dict, cols: Mapping[str, np.ndarray], ro
             parts += [part[split.mask], part[~split.mask]]
         except (ValueError, AssertionError) as err:  # the whole part took the branch that raises
             failed.update({int(i): str(err) for i in part})
-        except (_Opaque, Exception):
+        except (_Opaque, Exception):  # noqa: BLE001 (anything unexpected: the exact row-by-row path)
             _run_rows(rule, base, cols, part, failed)
     return failed
 
