@@ -2,7 +2,7 @@
 present), simulated samples per second, a LocalCluster of 1 vs 2 workers, and the scheduler's overhead.
 
     python benchmarks/bench_study.py            # the figures in benchmarks/README.md
-    python benchmarks/bench_study.py --full     # adds 1,000,000 samples with calc.batch
+    python benchmarks/bench_study.py --full     # 1,000,000 samples with calc.batch, 100,000 with --simulate
 
 SEA_BATCH_FROM=PATH/calc/batch.py loads a batched-calculator module from another checkout (before it is
 merged) as sea_design.calc.batch. The machine is shared: compare ratios within one run.
@@ -86,7 +86,8 @@ def _overhead(spec) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--full", action="store_true", help="also 1,000,000 samples with calc.batch")
+    ap.add_argument("--full", action="store_true",
+                    help="also 1,000,000 samples with calc.batch; 100,000 (not 10,000) with --simulate")
     ap.add_argument("--part", choices=("all", "inprocess", "cluster"), default="all")
     ap.add_argument("--loop", type=int, default=50, help="samples through the evaluate loop (about 0.1 to 0.3 s each)")
     ap.add_argument("--cluster-samples", type=int, default=200_000, help="samples on the 1- and 2-worker clusters")
@@ -96,7 +97,8 @@ def main() -> None:
 
     spec = load_spec(reference_spec_path())
     checks = len(nominal_layout(spec)[0])
-    print(f"reference spec, default tolerances, {checks} checks per sample, {os.cpu_count()} cores")
+    print(f"reference spec, default tolerances, {checks} checks per sample, {os.cpu_count()} cores, "
+          f"load average {os.getloadavg()[0]:.1f}")
     _run(spec, 20, "loop")  # warm imports
     has_batch = batched_calculators() is not None
     if args.part != "cluster":
@@ -116,9 +118,11 @@ def _inprocess(spec, checks: int, has_batch: bool, full: bool, loop: int) -> Non
             _line("in-process, calc.batch", n, s, checks)
     else:
         print("calc.batch not importable: batched figures skipped")
-    s, _ = _run(spec, 100, "auto", scenario=load_scenario("paper"))
-    print(f"{'in-process, --simulate (paper, dob), calculators + simulator':58s} {100:>9d} samples {s:8.2f} s  "
-          f"{100 / s:10.1f} samples/s")
+    _run(spec, 200, "auto", scenario=load_scenario("paper"))  # the simulator's kernel loaded
+    n = 100_000 if full else 10_000
+    s, _ = _run(spec, n, "auto", scenario=load_scenario("paper"))
+    print(f"{'in-process, --simulate (paper, dob), calculators + simulator':58s} {n:>9d} samples {s:8.2f} s  "
+          f"{n / s:10.1f} samples/s  (CPU {_CPU['last']:.1f} s)")
 
 
 def _clusters(spec, checks: int, has_batch: bool, samples: int, loop: int) -> None:
