@@ -295,7 +295,7 @@ def test_a_bad_out_is_refused_before_any_work(tmp_path, command):
                           (tmp_path / "dangling", "symbolic link"),
                           ("/sys/sea-design-out", "cannot write in /sys")):
         result = run(command, reference_spec_path(), "--out", out)
-        _assert_input_error(result, f"--out", fragment)  # no progress lines: nothing was computed
+        _assert_input_error(result, "--out", fragment)  # no progress lines: nothing was computed
 
 
 def test_spec_and_scenario_are_told_apart(tmp_path):

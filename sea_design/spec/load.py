@@ -38,8 +38,7 @@ def read_toml(path: str | Path, kind: str = "spec") -> dict[str, Any]:
     """
     p = Path(path)
     raw = _read_regular_file(p, kind)
-    if raw.startswith(_UTF8_BOM):
-        raw = raw[len(_UTF8_BOM):]
+    raw = raw.removeprefix(_UTF8_BOM)
     if not raw.strip():
         raise SpecError(f"{p}: the file is empty; expected a TOML {kind} (see specs/ for an example)")
     if b"\x00" in raw:
@@ -133,8 +132,7 @@ def format_validation_error(err: ValidationError, source: str, model: type[BaseM
         loc = _loc(e["loc"])
         msg = e["msg"]
         for prefix in ("Value error, ", "Assertion failed, "):
-            if msg.startswith(prefix):
-                msg = msg[len(prefix):]
+            msg = msg.removeprefix(prefix)
         kind = e["type"]
         if kind == "missing":
             msg = _missing(model, e["loc"])
