@@ -148,6 +148,28 @@ def test_yield_matches_the_analytic_failure_probability(spec, tmp_path):
     assert s["yield_ci"] == pytest.approx(list(wilson_interval(k, 300)))
 
 
+def test_axial_play_is_an_allowance_the_build_may_use(spec, tmp_path):
+    """layout.gearbox_length holds the nominal stack to 4 print clearances of axial play (sea check); a built
+    module fails only when the printed parts no longer fit: gearbox length - face width < the stack without
+    play. Both printed with MJF PA12's default band (+/-0.3 mm as 3 sigma, sigma 0.1 mm), independent: the
+    play's spread is 0.1 * sqrt(2) mm. With 0.1 mm of play left, P(pass) = Phi(0.1 / 0.1414) = 0.760.
+    """
+    ev = evaluate(spec)
+    c = ev.check("layout.gearbox_length")
+    play = 4 * spec.gearbox.print_clearance
+    assert c.allowance == pytest.approx(play)
+    short = spec_variant(spec, {"envelope.gearbox_length": round(c.bound - play + 0.1e-3, 7)})
+    assert not evaluate(short).check("layout.gearbox_length").ok  # the nominal rule fails ...
+    tol = _only(tmp_path, '[printed]\nfields = ["gearbox.face_width", "envelope.gearbox_length"]\n')
+    res = study(short, 400, tol, seed=11, progress=False)
+    s = res["summary"]
+    expected = norm.cdf(0.1e-3 / (0.1e-3 * math.sqrt(2)))
+    lo, hi = s["yield_ci"]
+    assert lo <= expected <= hi  # ... the build passes where the parts fit
+    assert 0.6 < s["yield"] < 0.9
+    assert res["details"]["allowances"] == {"layout.gearbox_length": pytest.approx(play)}
+
+
 def test_printed_face_width_yield_matches_the_lewis_scaling(spec, tmp_path):
     """MJF PA12's default band (+/-0.3 mm as 3 sigma) on the face width alone, on a narrow-gear variant.
 

@@ -213,7 +213,8 @@ def _axial_checks(spec, L: ModuleStations, b) -> None:
     b.check("layout.gearbox_length", env.gearbox_length, need, "m",
             "envelope.gearbox_length vs carrier plate + planets + carrier cap + motor-side wall", ">=", "mm",
             detail=f"4 x print_clearance {_mm(L.c)} + 2 x carrier_thickness {_mm(L.carrier_t)} + face_width "
-                   f"{_mm(L.face)} + wall {_mm(L.end_wall)}")
+                   f"{_mm(L.face)} + wall {_mm(L.end_wall)}",
+            allowance=4 * L.c)  # the separately printed parts' axial play: a build's spread may take it up
     need = L.bottom_wall + spec.encoder.module_size[2] + READ_GAP + CODEWHEEL_THICKNESS + L.end_wall
     b.check("layout.spring_element_length", env.spring_element_length, need, "m",
             "envelope.spring_element_length vs output wall + encoder module + read gap + codewheel + end wall",

@@ -28,6 +28,11 @@ class Check:
     kind: str = ">="  # value >= bound, or "<="
     display: str = ""  # unit to print in
     evaluated: bool = True  # False: could not be computed (text says why); ok is then False, value and bound NaN
+    #: Designed play inside the bound that a built module's spread may use up, in SI units (0: the bound is a
+    #: limit). `sea check` holds the nominal design to the bound; a tolerance study counts a sample as failed
+    #: only past the bound less this (``kind='>='``) or plus it (``'<='``): e.g. the axial print clearances of a
+    #: stack, which are there to take the print process's spread.
+    allowance: float = 0.0
 
     @property
     def margin(self) -> float:
@@ -162,7 +167,7 @@ class Builder:
         self.derived[key] = Derived(float(value), unit, text, display)
         return float(value)
 
-    def check(self, key, value, bound, unit, what, kind=">=", display="", ok=None, detail=""):
+    def check(self, key, value, bound, unit, what, kind=">=", display="", ok=None, detail="", allowance=0.0):
         value, bound = float(value), float(bound)
         if ok is None:
             ok = (value >= bound if kind == ">=" else value <= bound) and not math.isnan(value)
@@ -170,7 +175,7 @@ class Builder:
         text = f"{what}: {_fmt(value, unit, display)} {op} {_fmt(bound, unit, display)}"
         if detail:
             text += f" ({detail})"
-        self.checks.append(Check(key, bool(ok), value, bound, unit, text, kind, display))
+        self.checks.append(Check(key, bool(ok), value, bound, unit, text, kind, display, allowance=float(allowance)))
 
     def skip(self, key: str, what: str, reason: str, unit: str = "1", display: str = "") -> None:
         """Record a check that could not be computed, with the reason."""

@@ -92,6 +92,9 @@ def details(run: StudyRun) -> dict:
                    "drivers": "first-order sensitivity indices of each check's margin (by rank), estimated from the "
                               "samples by quantile bins of each input (a given-data estimate of the first-order "
                               "Sobol index), normalised to shares summing to 1; Spearman's rho gives the direction",
+                   "allowances": "a check with designed play a build may use up (the axial print clearances of the "
+                                 "gear stack) fails only past its bound less that play; samples.csv's bound is "
+                                 "the moved one, `sea check` holds the nominal design to the full bound",
                    "seed": run.problem.seed, "chunk": run.problem.chunk, "chunks": run.problem.chunks,
                    "scheduler": run.scheduler, "workers": run.workers, "seconds": run.seconds},
         "spec": run.problem.spec.name,
@@ -100,6 +103,7 @@ def details(run: StudyRun) -> dict:
                    for i in run.problem.inputs],
         "skipped_inputs": list(run.problem.skipped),
         "excluded_checks": list(run.problem.exclude),
+        "allowances": {c: a for c, a in run.problem.allowances},
         "invalid_samples": int(np.sum(~v)),
         "invalid_examples": dict(sorted(run.errors.items())[:5]),
         "failures": fails,

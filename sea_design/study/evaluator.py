@@ -48,6 +48,26 @@ def nominal_layout(spec: Spec) -> tuple[list[str], list[str], list[str]]:
     return [c.id for c in ev.checks], [c.kind for c in ev.checks], list(ev.derived)
 
 
+def nominal_allowances(spec: Spec) -> tuple[tuple[str, float], ...]:
+    """(check id, allowance) of the nominal spec's checks that have designed play a build may use up
+    (:attr:`sea_design.calc.results.Check.allowance`): a study's yield holds each to its bound less that."""
+    return tuple((c.id, c.allowance) for c in evaluate(spec).checks if c.allowance > 0)
+
+
+def with_allowances(res: BatchResult, allowances) -> BatchResult:
+    """The batch with each allowed check's bound moved by its allowance (SI) and its verdict taken again."""
+    for cid, allowance in allowances:
+        if cid not in res.check_ids:
+            continue
+        j = res.check_ids.index(cid)
+        ge = res.kinds[j] == ">="
+        res.bound[:, j] = res.bound[:, j] - allowance if ge else res.bound[:, j] + allowance
+        v, b = res.value[:, j], res.bound[:, j]
+        with np.errstate(invalid="ignore"):
+            res.ok[:, j] = res.valid & ((v >= b) if ge else (v <= b))
+    return res
+
+
 def evaluate_loop(spec: Spec, samples: dict[str, np.ndarray], layout=None) -> BatchResult:
     """Reference evaluator: one :func:`evaluate` per design (about 15 to 30 ms each)."""
     check_ids, kinds, derived_ids = layout or nominal_layout(spec)

@@ -18,7 +18,7 @@ from sea_design.spec.errors import SpecError
 from sea_design.spec.model import Spec
 from sea_design.spec.scenario import Scenario
 from sea_design.spec.tolerances import ToleranceSet, nominal_value
-from sea_design.study.evaluator import VALID_ID, evaluate_batch, nominal_layout
+from sea_design.study.evaluator import VALID_ID, evaluate_batch, nominal_allowances, nominal_layout, with_allowances
 
 #: Designs per chunk: the unit of work and of seeding. It follows the number of samples, never the
 #: number of workers: about 64 chunks, between CHUNK_MIN and CHUNK_MAX designs each.
@@ -69,6 +69,8 @@ class StudyProblem:
     engine: str = "auto"
     exclude: tuple[str, ...] = ()
     skipped: tuple[str, ...] = ()
+    #: (check id, SI allowance): designed play the build may use up, from the nominal spec's checks
+    allowances: tuple[tuple[str, float], ...] = ()
 
     @property
     def chunks(self) -> int:
@@ -94,7 +96,8 @@ def make_problem(spec: Spec, tolerances: ToleranceSet, samples: int, seed: int =
         inputs.append(Input(t.path, t.dist, nominal, t.scale(nominal) if t.dist != "choice" else 0.0, t.values,
                             t.source, t.assumption))
     return StudyProblem(spec, tuple(inputs), int(samples), int(seed), tuple(nominal_layout(spec)), scenario,
-                        int(chunk or chunk_size(samples)), engine, tuple(tolerances.exclude), tuple(skipped))
+                        int(chunk or chunk_size(samples)), engine, tuple(tolerances.exclude), tuple(skipped),
+                        nominal_allowances(spec))
 
 
 def draw_chunk(problem: StudyProblem, index: int) -> dict[str, np.ndarray]:
@@ -112,7 +115,8 @@ def run_chunk(problem: StudyProblem, index: int) -> dict:
     if not spec_samples:  # no spec input varies: every design is the nominal one
         m = len(next(iter(samples.values()))) if samples else min(problem.chunk, problem.samples - index * problem.chunk)
         spec_samples = {"motor.rated_torque": np.full(m, problem.spec.motor.rated_torque)}
-    res = evaluate_batch(problem.spec, spec_samples, problem.layout, problem.engine)
+    res = with_allowances(evaluate_batch(problem.spec, spec_samples, problem.layout, problem.engine),
+                          problem.allowances)
     out = {"index": index, "inputs": np.column_stack([samples[n] for n in problem.names]) if problem.names
            else np.zeros((res.n, 0)),
            "value": res.value, "bound": res.bound, "ok": res.ok, "derived": res.derived, "valid": res.valid,
