@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -13,7 +14,6 @@ from scipy.integrate import solve_ivp
 
 from sea_design import evaluate
 from sea_design.control import controllers
-from sea_design.control.metrics import OSCILLATION_CROSSINGS
 from sea_design.control.simulation import SEASystem, simulate
 from sea_design.control.trajectory import reference_trajectory
 from sea_design.spec import reference_spec_path
@@ -150,7 +150,8 @@ def test_quartering_the_tick_changes_no_verdict_and_metrics_under_1pct(system, p
 
 def test_kernel_metrics_equal_the_numpy_reference(system, paper):
     # The metrics the compiled kernel reads off each member's trace against metrics.trace_quantities (numpy
-    # over the stored traces), on designs that settle, oscillate, saturate and diverge, with the losses on.
+    # over the stored traces), on designs that settle, oscillate, saturate and diverge, with the losses on;
+    # also on a finer output grid (the controller on every 2nd sample: the logged band reads only those).
     from sea_design.control.metrics import trace_quantities
     from sea_design.control.simulation import member_limits
 
@@ -160,9 +161,9 @@ def test_kernel_metrics_equal_the_numpy_reference(system, paper):
     varied = system.with_(k=system.k * rng.uniform(0.3, 40.0, n), b_v=system.b_v * rng.uniform(0.5, 2.0, n),
                           alpha=system.alpha * rng.uniform(0.5, 2.0, n), velocity_limit=vlim)
     m_e = 10 ** rng.uniform(-4, -1, n)
-    for controller in ("dob", "p"):
-        run = simulate(varied, paper, controller, inertia=m_e, losses=True)
-        ref = trace_quantities(run.t, run.signals, paper, member_limits(varied.batch(m_e)[0]))
+    for controller, oversample in (("dob", 1), ("p", 1), ("dob", 2)):
+        run = simulate(varied, paper, controller, inertia=m_e, losses=True, oversample=oversample)
+        ref = trace_quantities(run.t, run.signals, paper, member_limits(varied.batch(m_e)[0]), every=oversample)
         got = run.arrays
         assert {"stable", "diverged", "saturated"} <= set(run.verdict), set(run.verdict)
         assert np.array_equal(got["finite"], ref["finite"])
@@ -170,6 +171,7 @@ def test_kernel_metrics_equal_the_numpy_reference(system, paper):
         for k in ("first_nonfinite", "peak_velocity_command", "time_in_saturation", "peak_torque", "peak_deflection",
                   "spring_range_exceeded_at", "peak_motor_velocity", "peak_motor_torque"):
             np.testing.assert_allclose(got[k], ref[k], rtol=1e-12, atol=0, err_msg=k)
+        assert {"steady_state_error_max", "steady_state_error_max_logged"} <= set(ref["phases"])
         for k, v in ref["phases"].items():
             np.testing.assert_allclose(got["phases"][k][ok], v[ok], rtol=1e-9, atol=1e-12, err_msg=k)
         for (t0, size, st), (t1, size1, st1) in zip(got["steps"], ref["steps"]):
@@ -177,40 +179,75 @@ def test_kernel_metrics_equal_the_numpy_reference(system, paper):
             np.testing.assert_array_equal(st, st1)
 
 
+def test_band_sees_both_ends_of_each_hold(system, paper):
+    # The commanded torque is held between controller samples while tau_s moves, so the error jumps at each
+    # update. Read off the stored 1 kHz trace independently: the band is the largest |error| at the sample
+    # instants (the new command) and at the next instant against the held command, tau_s[i + 1] - tau_d[i];
+    # the logged band only the first. With losses: 0.0894 against 0.0862 N*m in the swing.
+    run = simulate(system, paper, "dob", losses=True)
+    t, sig = run.t, {k: v[0] for k, v in run.signals.items()}
+    b = paper.boundaries()
+    for i, ph in enumerate(run.metrics[0]["phases"]):
+        w = np.nonzero((t >= b[i] + 0.1) & (t < b[i + 1]))[0]
+        held = [abs(sig["tau_s"][j + 1] - sig["tau_d"][j]) for j in w if j + 1 < t.size]
+        logged = np.abs(sig["error"][w]).max()
+        assert ph["steady_state_error_max_logged"] == pytest.approx(logged, rel=1e-12)
+        assert ph["steady_state_error_max"] == pytest.approx(max(logged, max(held)), rel=1e-12)
+    assert run.metrics[0]["phases"][0]["steady_state_error_max"] > run.metrics[0]["phases"][0][
+        "steady_state_error_max_logged"] + 0.002
+
+
+def test_settling_sees_the_held_error_leave_the_band():
+    # A decaying error under a zero-order hold: at every sample the new command brings it back to
+    # 3 exp(-60 t), but over each hold it drifts by +0.1. Sampled at the updates alone it settles into
+    # the 0.15 band at ln(20)/60 = 49.9 ms; with the hold ends seen, each hold ends outside while
+    # 3 exp(-60 t) + 0.1 > 0.15 at its end, t < ln(60)/60 = 68.2 ms: the hold ending at 68 ms is the last one
+    # outside, and the update at 68 ms brings the error in for good.
+    from sea_design.control.metrics import settling_time
+
+    t = np.arange(0, 0.5, 1e-3)
+    e = 3 * np.exp(-60 * t)
+    assert settling_time(t, e, 0.0, 0.5, 0.15) == pytest.approx(math.log(20) / 60, abs=2e-4)
+    h = np.append(e[1:], e[-1]) + 0.1
+    assert settling_time(t, e, 0.0, 0.5, 0.15, h) == pytest.approx(0.068, abs=1e-12)
+
+
 def test_refining_the_output_grid_at_the_spec_rate_changes_no_verdict_and_metrics_under_1pct(system, paper):
     # Issue 12's convergence criterion for the measurement itself: the controller stays at the spec's
-    # 1 kHz and only the plant / output grid is refined (2 and 4 points a sample). The paper run (with and
-    # without losses): settling times within 1 % from x1 to x2 (measured 0.5 % at most). Over the varied batch
-    # with the losses on: no verdict flips but at the window's edge (the crossing detector re-arms only
-    # beyond a dead band, so the held command's sawtooth is not counted: plain sign changes flipped 4 of
-    # these 64), peaks and time at the limit within 1 %; settling
-    # within 1 % from x2 to x4 for 90 % of the designs (one whose error grazes the 5 % band late moves by
-    # 22 %: the last exit is ill-conditioned there, and converges as the grid refines). The sampled torque-
-    # error band is not asserted: it converges at first order (the held command's error drifts to the end of
-    # each hold, which the 1 kHz grid misses: +6 % on the paper's swing band from x1 to x2), see
-    # benchmarks/README.md.
+    # 1 kHz and only the plant / output grid is refined (2 and 4 points a sample). With both ends of each
+    # hold read (the band, the oscillation and the settling see the held error's sawtooth on any grid), the
+    # paper run's bands and settling times move < 1 % (measured: the bands not at all, settling 0.12 %). Over
+    # the varied batch with the losses on: no verdict flips (before the hold ends were read, one of 64 flipped
+    # at x4), peaks and time at the limit within 1 %, settling within 1 % (measured 0.37 % at most), the
+    # logged band within 1 % or one spring-encoder count; the band over the holds within 1 % for 90 % of the
+    # designs (measured 0.00 % at the 90th percentile; one stable design with a 0.7 N*m error alternating
+    # sample to sample moves 2.4 % at x4: its error peaks inside the holds, which only a finer grid sees).
+    count = float(system.k_s * system.spring_step)
     for losses in (False, True):
-        a, b = (simulate(system, paper, "dob", losses=losses, keep=(), oversample=f).metrics[0] for f in (1, 2))
-        assert a["verdict"] == b["verdict"] == "stable"
-        for s1, s2 in zip(a["steps"], b["steps"]):
-            assert s2["settling_time_5pct"] == pytest.approx(s1["settling_time_5pct"], rel=0.01)
+        runs = [simulate(system, paper, "dob", losses=losses, keep=(), oversample=f).metrics[0] for f in (1, 2, 4)]
+        for m in runs[1:]:
+            assert m["verdict"] == runs[0]["verdict"] == "stable"
+            for s1, s2 in zip(runs[0]["steps"], m["steps"]):
+                assert s2["settling_time_5pct"] == pytest.approx(s1["settling_time_5pct"], rel=0.01)
+            for p1, p2 in zip(runs[0]["phases"], m["phases"]):
+                for k in ("steady_state_error_max", "steady_state_error_max_logged"):
+                    assert p2[k] == pytest.approx(p1[k], rel=0.01), (p1["name"], k)
     rng = np.random.default_rng(12)
     n = 64
     varied = system.with_(k=system.k * rng.uniform(0.5, 2.0, n), b_v=system.b_v * rng.uniform(0.5, 2.0, n),
                           alpha=system.alpha * rng.uniform(0.5, 2.0, n))
     m_e = 10 ** rng.uniform(-3.5, -1.5, n)
     r = {f: simulate(varied, paper, "dob", inertia=m_e, losses=True, keep=(), oversample=f) for f in (1, 2, 4)}
-    for lo, hi in ((1, 2), (2, 4)):
-        # A verdict may flip only where a crossing of the mean falls within one control sample of the end of
-        # the oscillation window (the finer grid sees it, the coarser cannot): the count moves by one across
-        # the threshold. Measured: none from x1 to x2, one design of 64 from x2 to x4 (3 -> 4 crossings).
-        c_lo, c_hi = (r[f].arrays["phases"]["oscillation_crossings"] for f in (lo, hi))
-        edge = np.any((np.abs(c_hi - c_lo) == 1) & (np.maximum(c_lo, c_hi) == OSCILLATION_CROSSINGS), axis=1)
-        flipped = r[lo].verdict != r[hi].verdict
-        assert not np.any(flipped & ~edge), np.nonzero(flipped & ~edge)
-        assert flipped.sum() <= 1
+    stable = r[1].verdict == "stable"
+    for f in (2, 4):
+        assert np.array_equal(r[1].verdict, r[f].verdict), np.nonzero(r[1].verdict != r[f].verdict)
         for key in ("peak_torque", "peak_deflection", "peak_velocity_command", "time_in_saturation"):
-            np.testing.assert_allclose(r[lo].arrays[key], r[hi].arrays[key], rtol=0.01, err_msg=key)
-    for (_, _, st2), (_, _, st4) in zip(r[2].arrays["steps"], r[4].arrays["steps"]):
-        ok = np.isfinite(st2) & np.isfinite(st4)
-        assert np.percentile(np.abs(st4[ok] - st2[ok]) / st4[ok], 90) < 0.01
+            np.testing.assert_allclose(r[1].arrays[key], r[f].arrays[key], rtol=0.01, err_msg=key)
+        for (_, _, st1), (_, _, st2) in zip(r[1].arrays["steps"], r[f].arrays["steps"]):
+            ok = np.isfinite(st1) & np.isfinite(st2)
+            np.testing.assert_allclose(st2[ok], st1[ok], rtol=0.01)
+        ph1, ph2 = r[1].arrays["phases"], r[f].arrays["phases"]
+        np.testing.assert_allclose(ph2["steady_state_error_max_logged"][stable],
+                                   ph1["steady_state_error_max_logged"][stable], rtol=0.01, atol=count)
+        a, b = ph1["steady_state_error_max"][stable], ph2["steady_state_error_max"][stable]
+        assert np.percentile(np.abs(b - a) / a, 90) < 0.01

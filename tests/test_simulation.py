@@ -67,16 +67,19 @@ def test_dob_settling_after_press(dob_run):
 
 
 def test_dob_steady_state_error_band(dob_run):
-    # He 2026 Sec. IV-A: within +/-0.08 N*m outside 1.0-1.5 s.
+    # He 2026 Sec. IV-A: within +/-0.08 N*m outside 1.0-1.5 s. The paper's figure is read off 1 kHz logged
+    # samples (the measured tau_s against the command computed at the same instant), so the like-for-like
+    # figure is the logged band (0.038 N*m); the band over each whole hold (0.040) is within it as well.
     for ph in dob_run.metrics[0]["phases"]:
         if ph["name"] != "press":
+            assert ph["steady_state_error_max_logged"] <= 0.08, ph
             assert ph["steady_state_error_max"] <= 0.08, ph
     assert dob_run.metrics[0]["verdict"] == "stable"
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "0.086 N*m is the tail of the swing-start transient in the first 14 ms of the steady-state window "
-    "(0.100-0.114 s and 2.100-2.114 s, 8 samples above 0.08), lengthened by taking up the 1.38 deg backlash: "
+    "0.086 N*m (the logged band, read like the paper's 1 kHz logs; over each whole hold 0.089) is the tail of "
+    "the swing-start transient in the first 14 ms of the steady-state window (0.100-0.114 s and 2.100-2.114 s, 8 samples above 0.08), lengthened by taking up the 1.38 deg backlash: "
     "backlash alone 0.069 / 0.090, friction alone 0.049, ideal encoders the same 0.086; from 0.12 s on the "
     "error is within 0.052 N*m, from 0.2 s within 0.008. The paper does not define its steady-state window "
     "(its zoom is 2.3-2.4 s), so the 0.1 s allowance stays and the band is not met by this window"))
@@ -84,7 +87,7 @@ def test_dob_band_holds_with_drivetrain_losses(system, paper):
     # Appendix A: 0.15 N*m friction and 1.38 deg backlash; the DOB still keeps +/-0.08 N*m (on the hardware).
     m = simulate(system, paper, "dob", losses=True).metrics[0]
     assert m["stable"]
-    assert all(ph["steady_state_error_max"] <= 0.08 for ph in m["phases"] if ph["name"] != "press")
+    assert all(ph["steady_state_error_max_logged"] <= 0.08 for ph in m["phases"] if ph["name"] != "press")
 
 
 def test_dob_band_with_losses_in_the_papers_steady_state_window(system, paper):
@@ -251,7 +254,7 @@ def test_nonlinear_spring_runs_close_to_linear(ev, paper):
     nl = SEASystem.from_spec(None, ev, nonlinear_spring=True)
     m = simulate(nl, paper, "dob").metrics[0]
     assert m["stable"]
-    assert all(ph["steady_state_error_max"] <= 0.08 for ph in m["phases"] if ph["name"] != "press")
+    assert all(ph["steady_state_error_max_logged"] <= 0.08 for ph in m["phases"] if ph["name"] != "press")
 
 
 def test_cli_custom_scenario_file(tmp_path, reference_path):

@@ -134,4 +134,4 @@ def run_batch(kind, P, C, theta_d, offset, T, cx, cy, nonlinear, levels, every, 
         for j in range(b * n // blocks, (b + 1) * n // blocks):
             r = rec[j] if keep else scratch
             run_member(kind, P[j], C[j], theta_d, offset, T, cx, cy, nonlinear, levels, every, r)
-            trace_metrics(r, t, W, S, band, V[j, 0], V[j, 1], pin_error, M[j], PH[j], ST[j])
+            trace_metrics(r, t, W, S, band, V[j, 0], V[j, 1], pin_error, every, M[j], PH[j], ST[j])

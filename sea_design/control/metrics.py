@@ -35,17 +35,38 @@ SATURATED_ERROR = 0.5
 SAT_SHARE = 1 - 1e-12
 
 
-def settling_time(t, e, t0, t1, band) -> float:
+def settling_time(t, e, t0, t1, band, h=None) -> float:
     """Time after t0 until |e| stays within band up to t1; inf if it never does, [s].
 
-    The last crossing into the band is interpolated linearly between the two samples around it, so the
-    figure does not move by a sample period when the sample rate changes.
+    ``h`` (optional) holds the error at the end of the hold that starts at each sample (see
+    :func:`hold_ends`); without it e is taken as continuous (h[i] = e[i + 1]). The last hold with an end
+    outside the band decides: its end outside, the error comes in with the next update; its start only,
+    the crossing is interpolated linearly inside the hold, so the figure does not move by a sample period
+    when the sample rate changes.
 
     >>> t = np.linspace(0, 1, 1001)
     >>> round(settling_time(t, 3 * np.exp(-60 * t), 0.0, 1.0, 0.15), 3)   # ln(20)/60
     0.05
     """
-    return float(_settling(np.asarray(t), np.atleast_2d(e), t0, t1, np.atleast_1d(band))[0])
+    e = np.atleast_2d(e)
+    if h is None:
+        h = np.concatenate([e[:, 1:], e[:, -1:]], axis=1)
+    return float(_settling(np.asarray(t), e, np.atleast_2d(h), t0, t1, np.atleast_1d(band))[0])
+
+
+def hold_ends(sig) -> np.ndarray:
+    """The torque error at the end of the hold that starts at each sample, (n, samples), [N*m].
+
+    The command tau_d is held from sample i to i + 1 while tau_s moves on, so the error jumps at each
+    controller update: h[i] = tau_s[i + 1] - tau_d[i] is the plant just before the next update against the
+    held command (error[i + 1] is the same instant against the new one); the last sample's is its own error.
+    The metrics read both, so they see the held error's whole sawtooth on any output grid.
+    """
+    e = sig["error"]
+    h = np.empty_like(e)
+    h[:, :-1] = sig["tau_s"][:, 1:] - sig["tau_d"][:, :-1]
+    h[:, -1] = e[:, -1]
+    return h
 
 
 def _span(t, t0, t1) -> slice:
@@ -53,34 +74,41 @@ def _span(t, t0, t1) -> slice:
     return slice(int(np.searchsorted(t, t0, side="left")), int(np.searchsorted(t, t1, side="left")))
 
 
-def _settling(t, e, t0, t1, band):
+def _pairs(e, h, w: slice) -> np.ndarray:
+    """e[lo], h[lo], e[lo + 1], h[lo + 1], ... over the window: both ends of each hold, (n, 2 len)."""
+    return np.stack([e[:, w], h[:, w]], axis=2).reshape(e.shape[0], -1)
+
+
+def _settling(t, e, h, t0, t1, band):
     w = _span(t, t0, t1)
-    tw = t[w]
-    if tw.size == 0:
+    size = w.stop - w.start
+    if size <= 0:
         return np.full(e.shape[0], math.inf)
-    a = np.abs(e[:, w])
     band = np.asarray(band)
-    outside = ~(a <= band[:, None])
-    last = tw.size - 1 - np.argmax(outside[:, ::-1], axis=1)
-    nxt = np.minimum(last + 1, tw.size - 1)
+    a, b = np.abs(e[:, w]), np.abs(h[:, w])
+    out_a, out_b = ~(a <= band[:, None]), ~(b <= band[:, None])
+    outside = out_a | out_b
+    last = size - 1 - np.argmax(outside[:, ::-1], axis=1)
     rows = np.arange(e.shape[0])
-    # The band is crossed between the last sample outside and the next: linear interpolation of |e| there.
+    i = w.start + last
+    tn = t[np.minimum(i + 1, t.size - 1)]
+    al, bl = a[rows, last], b[rows, last]
     with np.errstate(invalid="ignore", divide="ignore"):
-        f = (a[rows, last] - band) / (a[rows, last] - a[rows, nxt])
-        st = np.where(last == tw.size - 1, math.inf, tw[last] + f * (tw[nxt] - tw[last]) - t0)
+        inside = t[i] + (al - band) / (al - bl) * (tn - t[i]) - t0
+    st = np.where(out_b[rows, last], np.where(last == size - 1, math.inf, tn - t0), inside)
     return np.where(outside.any(axis=1), st, 0.0)
 
 
-def _oscillation(e, w: slice):
-    """Peak-to-peak of e in the window and how often it crosses its mean there, per member.
+def _oscillation(x):
+    """Peak-to-peak of x (n, k) and how often it crosses its mean, per member.
 
-    A change of side counts only when e has been further than h = CROSSING_HYSTERESIS times the peak-to-peak
-    from the mean since the last counted one (and at the window's start): the sawtooth of the held command
-    near the mean, which a finer output grid resolves into extra sign changes, is not counted twice.
+    x is the window's error at both ends of each hold (:func:`_pairs`), so its mean is the trapezoid of the
+    holds. A change of side counts only when x has been further than h = CROSSING_HYSTERESIS times the
+    peak-to-peak from the mean since the last counted one (and at the window's start): the sawtooth of the
+    held command near the mean is not counted twice.
     """
-    x = e[:, w]
     if x.shape[1] == 0:
-        return np.full(e.shape[0], math.inf), np.zeros(e.shape[0], int)
+        return np.full(x.shape[0], math.inf), np.zeros(x.shape[0], int)
     ptp = np.ptp(x, axis=1)
     mean = x.mean(axis=1)
     h = CROSSING_HYSTERESIS * ptp
@@ -96,29 +124,39 @@ def _oscillation(e, w: slice):
     return ptp, crossings
 
 
-def _phases(t, sig, scenario: Scenario, finite, torque_scale):
+def _phases(t, sig, scenario: Scenario, finite, torque_scale, every):
     """Per-phase arrays (n, phases): steady-state error, oscillation, joint-angle error, saturation."""
     e, n = sig["error"], sig["error"].shape[0]
+    h = hold_ends(sig)
     bounds = scenario.boundaries()
     T = t[1] - t[0]
+    update = np.arange(t.size) % every == 0
     sat = np.abs(sig["omega_cmd"]) >= sig["_vlim"][:, None] * SAT_SHARE
-    out = {k: [] for k in ("steady_state_error_max", "mean_error", "oscillation_peak_to_peak",
-                           "oscillation_crossings", "angle_error_end", "time_in_saturation", "_prev_ptp", "_pinned")}
+    out = {k: [] for k in ("steady_state_error_max", "steady_state_error_max_logged", "mean_error",
+                           "oscillation_peak_to_peak", "oscillation_crossings", "angle_error_end",
+                           "time_in_saturation", "_prev_ptp", "_pinned")}
     for t0, t1 in zip(bounds[:-1], bounds[1:]):
         w = _span(t, t0 + SETTLE_ALLOWANCE, t1)
-        ew = e[:, w]
-        has = ew.shape[1] > 0
-        out["steady_state_error_max"].append(np.abs(ew).max(axis=1) if has else np.full(n, math.inf))
-        out["mean_error"].append(ew.mean(axis=1) if has else np.full(n, math.inf))
+        both = _pairs(e, h, w)
+        has = both.shape[1] > 0
+        logged = e[:, w][:, update[w]]
+        out["steady_state_error_max"].append(np.abs(both).max(axis=1) if has else np.full(n, math.inf))
+        out["steady_state_error_max_logged"].append(np.abs(logged).max(axis=1, initial=0.0) if has else np.full(n, math.inf))
+        out["mean_error"].append(both.mean(axis=1) if has else np.full(n, math.inf))
         end = _span(t, t1 - OSCILLATION_WINDOW, t1)
-        ptp, crossings = _oscillation(e, end)
+        ptp, crossings = _oscillation(_pairs(e, h, end))
         out["oscillation_peak_to_peak"].append(ptp)
         out["oscillation_crossings"].append(crossings)
-        out["_prev_ptp"].append(_oscillation(e, _span(t, t1 - 2 * OSCILLATION_WINDOW, t1 - OSCILLATION_WINDOW))[0])
+        out["_prev_ptp"].append(_oscillation(_pairs(e, h, _span(t, t1 - 2 * OSCILLATION_WINDOW,
+                                                                  t1 - OSCILLATION_WINDOW)))[0])
         last = max(end.stop - 1, 0)
+        last -= last % every  # the phase's last controller instant: the same on any output grid
         out["angle_error_end"].append(sig["theta_e"][:, last] - sig["theta_d"][:, last])
         out["time_in_saturation"].append(np.count_nonzero(sat[:, _span(t, t0, t1)], axis=1) * T)
-        pinned = sat[:, end].all(axis=1) & (np.abs(e[:, end]).min(axis=1) > SATURATED_ERROR * torque_scale) \
+        # |error| over each hold of the end window: zero where it changes sign, else the smaller end.
+        ee, hh = e[:, end], h[:, end]
+        smallest = np.where(ee * hh < 0.0, 0.0, np.minimum(np.abs(ee), np.abs(hh)))
+        pinned = sat[:, end].all(axis=1) & (smallest.min(axis=1) > SATURATED_ERROR * torque_scale) \
             if end.stop > end.start else np.zeros(n, bool)
         out["_pinned"].append(pinned)
     arr = {k: np.column_stack(v) for k, v in out.items()}
@@ -159,15 +197,20 @@ def trace_windows(t, scenario: Scenario):
     return W, S, band
 
 
-def trace_quantities(t, sig, scenario: Scenario, limits) -> dict[str, Any]:
-    """The raw metrics of stored traces, numpy over the batch (the reference the compiled metrics equal)."""
+def trace_quantities(t, sig, scenario: Scenario, limits, every: int = 1) -> dict[str, Any]:
+    """The raw metrics of stored traces, numpy over the batch (the reference the compiled metrics equal).
+
+    ``every``: the controller acts on every every-th sample (``simulate``'s oversample).
+    """
     e = sig["error"]
     n = e.shape[0]
     T = t[1] - t[0]
     finite_rows = np.isfinite(e)
     finite = finite_rows.all(axis=1)
-    ph, sat = _phases(t, dict(sig, _vlim=limits["velocity_limit"]), scenario, finite, _torque_scale(scenario))
-    steps = [(t0, size, np.where(finite, _settling(t, e, t0, t1, np.full(n, 0.05 * abs(size))), math.inf))
+    ph, sat = _phases(t, dict(sig, _vlim=limits["velocity_limit"]), scenario, finite, _torque_scale(scenario),
+                      every)
+    h = hold_ends(sig)
+    steps = [(t0, size, np.where(finite, _settling(t, e, h, t0, t1, np.full(n, 0.05 * abs(size))), math.inf))
              for t0, t1, size in _torque_steps(scenario)]
 
     def peak(name):
@@ -190,7 +233,8 @@ def kernel_quantities(t, scenario: Scenario, M, PH, ST) -> dict[str, Any]:
     from sea_design.control import trace_metrics as km
 
     T = t[1] - t[0]
-    names = {"steady_state_error_max": km.P_SS_MAX, "mean_error": km.P_MEAN, "oscillation_peak_to_peak": km.P_PTP,
+    names = {"steady_state_error_max": km.P_SS_MAX, "steady_state_error_max_logged": km.P_SS_LOGGED,
+             "mean_error": km.P_MEAN, "oscillation_peak_to_peak": km.P_PTP,
              "angle_error_end": km.P_ANGLE_END, "time_in_saturation": km.P_SAT, "_prev_ptp": km.P_PREV_PTP}
     ph = {k: PH[:, :, i].copy() for k, i in names.items()}
     ph["oscillation_crossings"] = PH[:, :, km.P_CROSSINGS].astype(np.int64)
@@ -261,7 +305,8 @@ def member_metrics(a, j: int, scenario: Scenario, stable, verdict) -> dict[str, 
     ph, bounds = a["phases"], scenario.boundaries()
     phases = [{"name": p.name, "start": bounds[i], "end": bounds[i + 1],
                **{k: (int(ph[k][j, i]) if k == "oscillation_crossings" else float(ph[k][j, i]))
-                  for k in ("steady_state_error_max", "mean_error", "oscillation_peak_to_peak",
+                  for k in ("steady_state_error_max", "steady_state_error_max_logged", "mean_error",
+                            "oscillation_peak_to_peak",
                             "oscillation_crossings", "angle_error_end", "time_in_saturation")}}
               for i, p in enumerate(scenario.phase)]
     steps = [{"time": t0, "size": size, "settling_time_5pct": float(st[j])} for t0, size, st in a["steps"]]
@@ -281,6 +326,7 @@ def member_metrics(a, j: int, scenario: Scenario, stable, verdict) -> dict[str, 
         "failures": failures,
         "settling_time_5pct": max(s["settling_time_5pct"] for s in steps) if steps else None,
         "steady_state_error_max": max(p["steady_state_error_max"] for p in phases),
+        "steady_state_error_max_logged": max(p["steady_state_error_max_logged"] for p in phases),
         "angle_error_end_max": max(abs(p["angle_error_end"]) for p in phases),
         "peak_velocity_command": float(a["peak_velocity_command"][j]),
         "time_in_saturation": float(a["time_in_saturation"][j]),
