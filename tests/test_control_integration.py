@@ -66,16 +66,18 @@ def sampled_data_reference(system, scenario, controller="dob"):
     return t, tau_s, tau_true
 
 
-@pytest.mark.parametrize("controller, true_tol", [("dob", 2e-5), ("p", 0.01)])
+@pytest.mark.parametrize("controller, true_tol", [("dob", 1e-7), ("p", 1e-4)])
 def test_trace_matches_sampled_data_reference(system, paper, controller, true_tol):
     # Issue 12 goal: the DOB's tau_s within 0.003 N*m of the plant integrated to 1e-10 between samples
     # (the 4-substep Euler it replaces was 0.0068 N*m off in the true spring torque, 0.0072 in the encoder's
-    # reading). Measured: the DOB's true torque within 9e-6 N*m, every encoder reading equal. Direct P grows an
-    # oscillation that amplifies the 1 us contact timing: 0.006 N*m of its +/-3 N*m swing (the Euler: 3.8 N*m).
+    # reading). Measured, with each contact event placed inside its 1 us tick (plant._event_correction):
+    # the DOB's true torque within 3e-9 N*m (9e-6 when an event was taken at the end of its tick), direct P's
+    # within 7e-6 N*m of its +/-3 N*m oscillation (0.006 before), every encoder reading equal.
     _, ref, ref_true = sampled_data_reference(system, paper, controller)
     run = simulate(system, paper, controller)
     if controller == "dob":
         assert np.max(np.abs(run.signals["tau_s"][0] - ref)) < 0.003
+    assert np.array_equal(run.signals["tau_s"][0], ref)
     assert np.max(np.abs(run.signals["tau_s_true"][0] - ref_true)) < true_tol
 
 
@@ -139,9 +141,16 @@ def test_quartering_the_tick_changes_no_verdict_and_metrics_under_1pct(system, p
     m_e = 10 ** rng.uniform(-3.5, -1.5, n)
     a = simulate(varied, paper, "dob", inertia=m_e, losses=True, levels=10, keep=())
     b = simulate(varied, paper, "dob", inertia=m_e, losses=True, levels=12, keep=())
+    # Also the settling times, the time at the limit and the motor's peaks (measured: settling 6e-5,
+    # peaks 2e-5 relative at most; the bands 1.2 % at most, under a count).
     assert np.array_equal(a.verdict, b.verdict)
-    for key in ("peak_torque", "peak_deflection", "peak_velocity_command"):
+    for key in ("peak_torque", "peak_deflection", "peak_velocity_command", "time_in_saturation",
+                "peak_motor_velocity", "peak_motor_torque"):
         np.testing.assert_allclose(a.arrays[key], b.arrays[key], rtol=0.01, err_msg=key)
+    for (_, _, st1), (_, _, st2) in zip(a.arrays["steps"], b.arrays["steps"]):
+        ok = np.isfinite(st1) & np.isfinite(st2)
+        assert np.array_equal(ok, np.isfinite(st1))
+        np.testing.assert_allclose(st2[ok], st1[ok], rtol=0.01)
     ok = np.isfinite(b.arrays["phases"]["steady_state_error_max"])
     np.testing.assert_allclose(a.arrays["phases"]["steady_state_error_max"][ok],
                                b.arrays["phases"]["steady_state_error_max"][ok], rtol=0.01,

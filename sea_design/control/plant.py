@@ -8,7 +8,10 @@ sample. In each mode -- contact (free / foam / stop) x backlash (pushing back /
 dead zone / pushing) x friction (none / slipping + / slipping - / stuck) -- the
 dynamics are linear, dz/dt = A z, so z(t + h) = expm(A h) z exactly. The sample
 is 2^LEVELS ticks; a mode change is located to one tick by halving the step
-(the expm of each halving is kept per mode), then the new mode carries on.
+(the expm of each halving is kept per mode), placed inside that tick by the
+guard's values at its ends, and the state moved on as if the new mode had
+started there (first order in the remainder: the event's error is second order
+in the tick, not first); then the new mode carries on.
 r holds what is not linear in a mode: gravity -m g l sin(theta_e) and the
 nonlinear spring's departure from k_s; it is taken as the mean of its values
 at both ends of the sample (a predictor-corrector, second order).
@@ -284,6 +287,51 @@ def _apply(tables, row, z, out):
 
 
 @njit(cache=True, error_model="numpy")
+def _guard(P, z, old, new):
+    """The signed distance of z from the boundary between modes old and new (it changes sign at the event)."""
+    g = math.inf
+    if old // 12 != new // 12:  # contact
+        if old // 12 == FREE or new // 12 == FREE:  # in contact: pen > 0 and k pen + c omega > 0
+            g = P[KF] * (z[0] - P[SURF]) + min(P[CF] * z[1], 0.0)
+        else:
+            g = z[0] - P[SURF] - P[DEPTH]
+    elif (old // 4) % 3 != (new // 4) % 3:  # backlash
+        b = (new // 4) % 3 - 1 if (new // 4) % 3 != 1 else (old // 4) % 3 - 1
+        g = z[2] - z[0] - b * P[HB]
+    elif old % 4 == STUCK or new % 4 == STUCK:  # friction sticks or breaks away
+        if old % 4 == STUCK:
+            g = abs(stuck_torque(P, z, backlash_mode(P, z))) - P[FRIC]
+        else:
+            g = z[1]
+    else:
+        g = z[1]  # slipping the other way
+    return g
+
+
+@njit(cache=True, error_model="numpy")
+def _event_correction(P, z0, z1, old, new, h):
+    """Move z1, stepped one tick h in mode old past a change to mode new, to the new mode from the event on.
+
+    The event's place in the tick, theta, comes from the guard's values at both ends (linear); the state
+    then gets (1 - theta) h (A_new - A_old) z1, which makes the event's timing second order instead of
+    first (a change was otherwise taken at the end of its tick). Only the load's rows differ between modes.
+    """
+    g0, g1 = _guard(P, z0, old, new), _guard(P, z1, old, new)
+    if not (math.isfinite(g0) and math.isfinite(g1)) or g0 == g1 or g0 * g1 > 0.0:
+        return
+    rest = (1.0 - g0 / (g0 - g1)) * h
+    A, B = np.zeros((7, 7)), np.zeros((7, 7))
+    system_matrix(P, old, A)
+    system_matrix(P, new, B)
+    d0, d1 = 0.0, 0.0
+    for j in range(7):
+        d0 += (B[0, j] - A[0, j]) * z1[j]
+        d1 += (B[1, j] - A[1, j]) * z1[j]
+    z1[0] += rest * d0
+    z1[1] += rest * d1
+
+
+@njit(cache=True, error_model="numpy")
 def advance(P, z, mode, T, levels, tables, ready, buf):
     """Carry z over one sample (in place) from ``mode``, locating each mode change to one tick; the final mode."""
     if ready[mode]:
@@ -308,6 +356,8 @@ def advance(P, z, mode, T, levels, tables, ready, buf):
             if new == mode or j == 0 or events >= MAX_EVENTS:
                 break
             j -= 1
+        if new != mode and j == 0:
+            _event_correction(P, z, buf, mode, new, T / ticks)
         for k in range(4):
             z[k] = buf[k]
         pos += 1 << j
