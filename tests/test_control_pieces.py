@@ -178,3 +178,20 @@ def test_kept_signals_do_not_change_the_metrics_and_oversample_is_checked(system
         simulate(system, paper, "dob", oversample=3)
     with pytest.raises(ValueError, match="unknown signal"):
         simulate(system, paper, "dob", keep=("torque",))
+
+
+def test_event_correction_rates_are_the_mode_matrices_rows(system):
+    # plant._load_rate (the load's rates the event correction reads) against rows 0 and 1 of
+    # system_matrix(mode) @ z, in every mode (contact x backlash x friction), with every term switched on.
+    from sea_design.control import plant as pl
+    from sea_design.control.simulation import plant_parameters
+
+    paper = load_scenario("paper")
+    P = plant_parameters(system.batch()[0], paper, np.array([2e-3]), np.array([0.01]), losses=True, mri=True,
+                         contact=True)[0]
+    z = np.array([1.58, 0.7, 1.62, -0.3, 2.1, 1.0, 0.05])
+    A = np.zeros((7, 7))
+    for mode in range(pl.N_MODES):
+        pl.system_matrix(P, mode, A)
+        np.testing.assert_allclose(pl._load_rate(P, mode, z), (A @ z)[:2], rtol=1e-12, atol=1e-12,
+                                   err_msg=str(mode))

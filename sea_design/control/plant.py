@@ -41,21 +41,13 @@ def mode_index(c, b, f):
     return (c * 3 + b + 1) * 4 + f
 
 
-@njit(cache=True, error_model="numpy")
-def system_matrix(P, mode, A):
-    """dz/dt = A z in a mode (A is 7 x 7, written in place)."""
+@njit(cache=True, error_model="numpy", inline="always")
+def _load_terms(P, mode):
+    """The load's equation in a mode: m domega_e/dt = k theta_e + d omega_e + e k_s theta_a + e c_s omega_a + const
+    + r, as (moving, k, d, e, const); moving is False where friction holds the load (it does not move)."""
     f = mode % 4
     b = (mode // 4) % 3 - 1
     c = mode // 12
-    for k in range(7):
-        for j in range(7):
-            A[k, j] = 0.0
-    A[2, 3] = 1.0  # d theta_a / dt = u + xi
-    A[2, 4] = 1.0
-    A[3, 3] = -P[WA]
-    if f == STUCK:
-        return
-    inv_m = 1.0 / P[ME]
     e = 1.0 if b != 0 else 0.0
     k = -e * P[KS]
     d = -e * P[CS] - P[BE]
@@ -72,6 +64,22 @@ def system_matrix(P, mode, A):
         const -= P[FRIC]
     elif f == SLIP_NEG:
         const += P[FRIC]
+    return f != STUCK, k, d, e, const
+
+
+@njit(cache=True, error_model="numpy")
+def system_matrix(P, mode, A):
+    """dz/dt = A z in a mode (A is 7 x 7, written in place)."""
+    for k in range(7):
+        for j in range(7):
+            A[k, j] = 0.0
+    A[2, 3] = 1.0  # d theta_a / dt = u + xi
+    A[2, 4] = 1.0
+    A[3, 3] = -P[WA]
+    moving, k, d, e, const = _load_terms(P, mode)
+    if not moving:
+        return
+    inv_m = 1.0 / P[ME]
     A[0, 1] = 1.0
     A[1, 0] = k * inv_m
     A[1, 1] = d * inv_m
@@ -80,6 +88,15 @@ def system_matrix(P, mode, A):
     A[1, 4] = e * P[CS] * inv_m
     A[1, 5] = const * inv_m
     A[1, 6] = inv_m
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _load_rate(P, mode, z):
+    """(d theta_e/dt, d omega_e/dt) at z in a mode: rows 0 and 1 of system_matrix times z."""
+    moving, k, d, e, const = _load_terms(P, mode)
+    if not moving:
+        return 0.0, 0.0
+    return z[1], (k * z[0] + d * z[1] + e * P[KS] * z[2] + e * P[CS] * (z[3] + z[4]) + const * z[5] + z[6]) / P[ME]
 
 
 @njit(cache=True, error_model="numpy")
@@ -320,15 +337,10 @@ def _event_correction(P, z0, z1, old, new, h):
     if not (math.isfinite(g0) and math.isfinite(g1)) or g0 == g1 or g0 * g1 > 0.0:
         return
     rest = (1.0 - g0 / (g0 - g1)) * h
-    A, B = np.zeros((7, 7)), np.zeros((7, 7))
-    system_matrix(P, old, A)
-    system_matrix(P, new, B)
-    d0, d1 = 0.0, 0.0
-    for j in range(7):
-        d0 += (B[0, j] - A[0, j]) * z1[j]
-        d1 += (B[1, j] - A[1, j]) * z1[j]
-    z1[0] += rest * d0
-    z1[1] += rest * d1
+    a0, a1 = _load_rate(P, old, z1)
+    b0, b1 = _load_rate(P, new, z1)
+    z1[0] += rest * (b0 - a0)
+    z1[1] += rest * (b1 - a1)
 
 
 @njit(cache=True, error_model="numpy")

@@ -44,6 +44,19 @@ def hold_ends(rec, h):
     h[steps - 1] = rec[ERROR, steps - 1]
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _crossing(v, mean, thr, side, armed, crossings):
+    """One value of the crossing detector: (side, armed, crossings) after v."""
+    s = np.signbit(v - mean)
+    if s != side:
+        if armed:
+            crossings += 1
+        armed = False
+    if abs(v - mean) > thr:
+        armed = True
+    return s, armed, crossings
+
+
 @njit(cache=True, error_model="numpy")
 def _oscillation(e, h, lo, hi):
     """Peak-to-peak of the error over samples lo..hi (both ends of each hold) and its mean crossings.
@@ -64,16 +77,10 @@ def _oscillation(e, h, lo, hi):
     crossings = 0
     side = np.signbit(e[lo] - mean)
     armed = True
-    for j in range(1, 2 * (hi - lo)):
-        v = e[lo + j // 2] if j % 2 == 0 else h[lo + j // 2]
-        s = np.signbit(v - mean)
-        if s != side:
-            if armed:
-                crossings += 1
-            armed = False
-        if abs(v - mean) > thr:
-            armed = True
-        side = s
+    side, armed, crossings = _crossing(h[lo], mean, thr, side, armed, crossings)
+    for i in range(lo + 1, hi):
+        side, armed, crossings = _crossing(e[i], mean, thr, side, armed, crossings)
+        side, armed, crossings = _crossing(h[i], mean, thr, side, armed, crossings)
     return top - bottom, crossings
 
 
@@ -135,9 +142,9 @@ def _steady(e, h, lo, hi, every, out):
     top, logged, total = 0.0, 0.0, 0.0
     for i in range(lo, hi):
         top = max(top, abs(e[i]), abs(h[i]))
-        if i % every == 0:
-            logged = max(logged, abs(e[i]))
         total += e[i] + h[i]
+    for i in range(lo + (-lo) % every, hi, every):  # the controller instants
+        logged = max(logged, abs(e[i]))
     out[P_SS_MAX] = top if hi > lo else math.inf
     out[P_SS_LOGGED] = logged if hi > lo else math.inf
     out[P_MEAN] = total / (2 * (hi - lo)) if hi > lo else math.inf
