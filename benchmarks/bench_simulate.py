@@ -13,8 +13,10 @@
 3. `sea simulate SPEC --json` as a whole process, this tree and /work/main
    interleaved (the compile cache warm).
 4. The compile of a cold cache: a fresh NUMBA_CACHE_DIR, first simulate() call.
-5. With --convergence: the paper run's metrics at 1 kHz, with the output grid refined (oversample 2, 4:
-   the controller stays at 1 kHz) and with a 2 kHz controller, the table in README.md's Simulator section.
+5. With --convergence: the paper run's metrics (with and without losses) at 1 kHz, with the output grid
+   refined (oversample 2, 4, 8: the controller stays at 1 kHz), the mode-location tick quartered, and
+   with a 2 kHz controller; then the relative changes over 1,000 varied designs (percentiles) and the
+   verdict flips. The table in README.md's Simulator section.
 """
 
 from __future__ import annotations
@@ -154,24 +156,122 @@ def cold_cache():
     print(f"cold compile cache: first simulate() {float(wall):.1f} s wall, {float(cpu):.1f} s CPU")
 
 
-def convergence(system, paper):
+def _paper_rows(ms):
+    """The paper run's metrics as (name, value) rows, one callable per row."""
+    phases = ms[0]["phases"]
+    return {"settling after press [ms]": lambda m: 1e3 * m["steps"][0]["settling_time_5pct"],
+            "settling after release [ms]": lambda m: 1e3 * m["steps"][1]["settling_time_5pct"],
+            **{f"band, {p['name']} [N*m]": (lambda m, i=i: m["phases"][i]["steady_state_error_max"])
+               for i, p in enumerate(phases)},
+            **{f"logged band, {p['name']} [N*m]": (lambda m, i=i: m["phases"][i]["steady_state_error_max_logged"])
+               for i, p in enumerate(phases)},
+            **{f"mean error, {p['name']} [N*m]": (lambda m, i=i: m["phases"][i]["mean_error"])
+               for i, p in enumerate(phases)},
+            "time at the limit [ms]": lambda m: 1e3 * m["time_in_saturation"],
+            "peak velocity command [rad/s]": lambda m: m["peak_velocity_command"],
+            "peak motor velocity [rad/s]": lambda m: m["peak_motor_velocity"],
+            "peak torque [N*m]": lambda m: m["peak_torque"],
+            "peak deflection [mrad]": lambda m: 1e3 * m["peak_deflection"],
+            "angle error end, max [mdeg]": lambda m: math.degrees(1e3 * m["angle_error_end_max"])}
+
+
+def _true_band(run, scenario, i):
+    """Phase i's band on the true spring torque (no encoder), both ends of each hold: the physics, uncounted."""
+    from sea_design.control.metrics import SETTLE_ALLOWANCE
+
+    t, sig = run.t, run.signals
+    b = scenario.boundaries()
+    w = (t >= b[i] + SETTLE_ALLOWANCE) & (t < b[i + 1])
+    true, tau_d = sig["tau_s_true"][0], sig["tau_d"][0]
+    end = np.append(true[1:] - tau_d[:-1], true[-1] - tau_d[-1])
+    return max(np.abs(true - tau_d)[w].max(), np.abs(end)[w].max())
+
+
+def paper_convergence(system, paper):
+    """The paper run at 1 kHz, output x2 / x4 / x8, the tick quartered, and a 2 kHz controller."""
     from sea_design.control.simulation import simulate
 
     fast = system.with_(sample_rate=2 * system.sample_rate)
+    runs = {"1 kHz": (system, 1, 10), "output x2": (system, 2, 10), "output x4": (system, 4, 10),
+            "output x8": (system, 8, 10), "tick /4": (system, 1, 12), "2 kHz": (fast, 1, 10),
+            "2 kHz, x2": (fast, 2, 10)}
     for losses in (False, True):
-        runs = {"1 kHz": (system, 1), "output x2": (system, 2), "output x4": (system, 4), "2 kHz": (fast, 1),
-                "2 kHz, output x2": (fast, 2)}
-        ms = {k: simulate(s, paper, "dob", losses=losses, oversample=f).metrics[0] for k, (s, f) in runs.items()}
-        print(f"losses {losses}: " + " | ".join(ms))
-        rows = {"settling after press [ms]": lambda m: 1e3 * m["steps"][0]["settling_time_5pct"],
-                "settling after release [ms]": lambda m: 1e3 * m["steps"][1]["settling_time_5pct"],
-                **{f"band, {p['name']} [N*m]": (lambda m, i=i: m["phases"][i]["steady_state_error_max"])
-                   for i, p in enumerate(ms["1 kHz"]["phases"])},
-                "time at the limit [ms]": lambda m: 1e3 * m["time_in_saturation"],
-                "peak motor velocity [rad/s]": lambda m: m["peak_motor_velocity"]}
-        for name, f in rows.items():
-            print(f"  {name:30s}" + "".join(f"{f(m):12.4g}" for m in ms.values()))
-        print("  verdicts: " + ", ".join(m["verdict"] for m in ms.values()))
+        res = {k: simulate(s, paper, "dob", losses=losses, oversample=f, levels=lv) for k, (s, f, lv) in runs.items()}
+        ms = [r.metrics[0] for r in res.values()]
+        print(f"paper scenario, DOB, losses {losses}:")
+        print(f"  {'':32s}" + "".join(f"{k:>11s}" for k in runs) + "   numerical   2 kHz")
+        for name, f in _paper_rows(ms).items():
+            v = [f(m) for m in ms]
+            rel = [abs(x - v[0]) / abs(v[0]) if v[0] else math.inf for x in v]
+            print(f"  {name:32s}" + "".join(f"{x:11.5g}" for x in v) + f"  {100 * max(rel[1:5]):8.3f} %"
+                  + f" {100 * rel[5]:+7.2f} %")
+        for i, ph in enumerate(ms[0]["phases"]):
+            tb = [_true_band(r, paper, i) for r in res.values()]
+            print(f"  {'true-torque band, ' + ph['name']:32s}" + "".join(f"{x:11.5g}" for x in tb)
+                  + f"  {100 * max(abs(x - tb[0]) / tb[0] for x in tb[1:5]):8.3f} %"
+                  + f" {100 * (tb[5] - tb[0]) / tb[0]:+7.2f} %")
+        print("  verdicts: " + ", ".join(m["verdict"] for m in ms))
+
+
+def _batch_rows(a, count, angle_step):
+    """Per-design metric groups of one batch run: {name: (values (n, k), resolution)}."""
+    ph = a["phases"]
+    return {"band (both ends of each hold)": (ph["steady_state_error_max"], count),
+            "logged band (controller instants)": (ph["steady_state_error_max_logged"], count),
+            "oscillation peak-to-peak": (ph["oscillation_peak_to_peak"], count),
+            "mean error": (ph["mean_error"], count),
+            "settling": (np.column_stack([st for _, _, st in a["steps"]]), 0.0),
+            "time at the limit, per phase": (ph["time_in_saturation"], 0.0),
+            "angle error at phase end": (ph["angle_error_end"], angle_step),
+            **{key.replace("_", " "): (a[key][:, None], 0.0)
+               for key in ("peak_velocity_command", "peak_torque", "peak_deflection", "peak_motor_velocity",
+                           "peak_motor_torque")}}
+
+
+def batch_convergence(system, paper, n=1_000):
+    """Relative changes over n varied designs (losses on): numerical (grid, tick) and physics (2 kHz).
+
+    Per metric: percentiles 50 / 90 / 99 / max of |change| / |value at 1 kHz| over the designs (and phases)
+    stable in both runs, how many move more than 1 %, and how many more than 1 % and more than the
+    measurement's resolution (one spring-encoder count for a torque error, a step of both encoders for
+    the joint angle, theta_a less theta_s).
+    """
+    from sea_design.control.metrics import verdicts
+    from sea_design.control.simulation import simulate
+
+    rng = np.random.default_rng(12)
+    varied = system.with_(k=system.k * rng.uniform(0.5, 2.0, n), b_v=system.b_v * rng.uniform(0.5, 2.0, n),
+                          alpha=system.alpha * rng.uniform(0.5, 2.0, n))
+    m_e = 10 ** rng.uniform(-3.5, -1.5, n)
+    # theta_e is the motor encoder's reading less the spring encoder's: its resolution is both steps.
+    count, angle_step = float(system.k_s * system.spring_step), float(system.motor_step + system.spring_step)
+    cases = {"1 kHz": (varied, 1, 10), "output x2": (varied, 2, 10), "output x4": (varied, 4, 10),
+             "tick /4": (varied, 1, 12), "2 kHz": (varied.with_(sample_rate=2 * system.sample_rate), 1, 10)}
+    for losses in (True, False):
+        r = {k: simulate(s, paper, "dob", inertia=m_e, losses=losses, keep=(), oversample=f, levels=lv).arrays
+             for k, (s, f, lv) in cases.items()}
+        verdict = {k: verdicts(a)[1] for k, a in r.items()}
+        base = _batch_rows(r["1 kHz"], count, angle_step)
+        print(f"{n:,d} varied designs, losses {losses}, {int(np.sum(verdict['1 kHz'] == 'stable'))} stable at 1 kHz; "
+              "|relative change| against 1 kHz: p50 / p90 / p99 / max [%], (designs x phases) over 1 %, "
+              "over 1 % and the resolution")
+        for k in list(cases)[1:]:
+            rows = _batch_rows(r[k], count, angle_step)
+            both = (verdict["1 kHz"] == "stable") & (verdict[k] == "stable")
+            print(f"  {k}: {np.count_nonzero(verdict[k] != verdict['1 kHz'])} verdict flips of {n}")
+            for name, (v0, res) in base.items():
+                v1 = rows[name][0]
+                ok = both[:, None] & np.isfinite(v0) & np.isfinite(v1) & (v0 != 0)
+                d = np.abs(v1[ok] - v0[ok])
+                rel = 100 * d / np.abs(v0[ok])
+                q = np.percentile(rel, (50, 90, 99, 100)) if rel.size else [math.nan] * 4
+                print(f"    {name:36s}" + " /".join(f"{x:7.2f}" for x in q)
+                      + f"   {np.count_nonzero(rel > 1):4d} {np.count_nonzero((rel > 1) & (d > res)):4d} of {rel.size}")
+
+
+def convergence(system, paper):
+    paper_convergence(system, paper)
+    batch_convergence(system, paper, 1_000)
 
 
 def main():

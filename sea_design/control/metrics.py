@@ -3,6 +3,13 @@
 Control layer, called by :func:`sea_design.control.simulation.simulate` on the
 recorded traces. Every figure is computed for the whole batch at once (numpy
 over the batch axis); :func:`member_metrics` lays one member out as a dict.
+
+Two torque-error bands per phase: ``steady_state_error_max`` over both ends of
+each hold of the command (:func:`hold_ends`; the continuous-time band, the same
+on any output grid: the design metric) and ``steady_state_error_max_logged`` at
+the controller instants only, what a logger at the control rate records. The
+paper's +/-0.08 N*m is read off 1 kHz logs, so a comparison with the paper
+uses the logged band.
 """
 
 from __future__ import annotations
