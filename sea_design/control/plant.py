@@ -8,7 +8,10 @@ sample. In each mode -- contact (free / foam / stop) x backlash (pushing back /
 dead zone / pushing) x friction (none / slipping + / slipping - / stuck) -- the
 dynamics are linear, dz/dt = A z, so z(t + h) = expm(A h) z exactly. The sample
 is 2^LEVELS ticks; a mode change is located to one tick by halving the step
-(the expm of each halving is kept per mode), then the new mode carries on.
+(the expm of each halving is kept per mode), placed inside that tick by the
+guard's values at its ends, and the state moved on as if the new mode had
+started there (first order in the remainder: the event's error is second order
+in the tick, not first); then the new mode carries on.
 r holds what is not linear in a mode: gravity -m g l sin(theta_e) and the
 nonlinear spring's departure from k_s; it is taken as the mean of its values
 at both ends of the sample (a predictor-corrector, second order).
@@ -38,21 +41,13 @@ def mode_index(c, b, f):
     return (c * 3 + b + 1) * 4 + f
 
 
-@njit(cache=True, error_model="numpy")
-def system_matrix(P, mode, A):
-    """dz/dt = A z in a mode (A is 7 x 7, written in place)."""
+@njit(cache=True, error_model="numpy", inline="always")
+def _load_terms(P, mode):
+    """The load's equation in a mode: m domega_e/dt = k theta_e + d omega_e + e k_s theta_a + e c_s omega_a + const
+    + r, as (moving, k, d, e, const); moving is False where friction holds the load (it does not move)."""
     f = mode % 4
     b = (mode // 4) % 3 - 1
     c = mode // 12
-    for k in range(7):
-        for j in range(7):
-            A[k, j] = 0.0
-    A[2, 3] = 1.0  # d theta_a / dt = u + xi
-    A[2, 4] = 1.0
-    A[3, 3] = -P[WA]
-    if f == STUCK:
-        return
-    inv_m = 1.0 / P[ME]
     e = 1.0 if b != 0 else 0.0
     k = -e * P[KS]
     d = -e * P[CS] - P[BE]
@@ -69,6 +64,22 @@ def system_matrix(P, mode, A):
         const -= P[FRIC]
     elif f == SLIP_NEG:
         const += P[FRIC]
+    return f != STUCK, k, d, e, const
+
+
+@njit(cache=True, error_model="numpy")
+def system_matrix(P, mode, A):
+    """dz/dt = A z in a mode (A is 7 x 7, written in place)."""
+    for k in range(7):
+        for j in range(7):
+            A[k, j] = 0.0
+    A[2, 3] = 1.0  # d theta_a / dt = u + xi
+    A[2, 4] = 1.0
+    A[3, 3] = -P[WA]
+    moving, k, d, e, const = _load_terms(P, mode)
+    if not moving:
+        return
+    inv_m = 1.0 / P[ME]
     A[0, 1] = 1.0
     A[1, 0] = k * inv_m
     A[1, 1] = d * inv_m
@@ -77,6 +88,15 @@ def system_matrix(P, mode, A):
     A[1, 4] = e * P[CS] * inv_m
     A[1, 5] = const * inv_m
     A[1, 6] = inv_m
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _load_rate(P, mode, z):
+    """(d theta_e/dt, d omega_e/dt) at z in a mode: rows 0 and 1 of system_matrix times z."""
+    moving, k, d, e, const = _load_terms(P, mode)
+    if not moving:
+        return 0.0, 0.0
+    return z[1], (k * z[0] + d * z[1] + e * P[KS] * z[2] + e * P[CS] * (z[3] + z[4]) + const * z[5] + z[6]) / P[ME]
 
 
 @njit(cache=True, error_model="numpy")
@@ -284,6 +304,46 @@ def _apply(tables, row, z, out):
 
 
 @njit(cache=True, error_model="numpy")
+def _guard(P, z, old, new):
+    """The signed distance of z from the boundary between modes old and new (it changes sign at the event)."""
+    g = math.inf
+    if old // 12 != new // 12:  # contact
+        if old // 12 == FREE or new // 12 == FREE:  # in contact: pen > 0 and k pen + c omega > 0
+            g = P[KF] * (z[0] - P[SURF]) + min(P[CF] * z[1], 0.0)
+        else:
+            g = z[0] - P[SURF] - P[DEPTH]
+    elif (old // 4) % 3 != (new // 4) % 3:  # backlash
+        b = (new // 4) % 3 - 1 if (new // 4) % 3 != 1 else (old // 4) % 3 - 1
+        g = z[2] - z[0] - b * P[HB]
+    elif old % 4 == STUCK or new % 4 == STUCK:  # friction sticks or breaks away
+        if old % 4 == STUCK:
+            g = abs(stuck_torque(P, z, backlash_mode(P, z))) - P[FRIC]
+        else:
+            g = z[1]
+    else:
+        g = z[1]  # slipping the other way
+    return g
+
+
+@njit(cache=True, error_model="numpy")
+def _event_correction(P, z0, z1, old, new, h):
+    """Move z1, stepped one tick h in mode old past a change to mode new, to the new mode from the event on.
+
+    The event's place in the tick, theta, comes from the guard's values at both ends (linear); the state
+    then gets (1 - theta) h (A_new - A_old) z1, which makes the event's timing second order instead of
+    first (a change was otherwise taken at the end of its tick). Only the load's rows differ between modes.
+    """
+    g0, g1 = _guard(P, z0, old, new), _guard(P, z1, old, new)
+    if not (math.isfinite(g0) and math.isfinite(g1)) or g0 == g1 or g0 * g1 > 0.0:
+        return
+    rest = (1.0 - g0 / (g0 - g1)) * h
+    a0, a1 = _load_rate(P, old, z1)
+    b0, b1 = _load_rate(P, new, z1)
+    z1[0] += rest * (b0 - a0)
+    z1[1] += rest * (b1 - a1)
+
+
+@njit(cache=True, error_model="numpy")
 def advance(P, z, mode, T, levels, tables, ready, buf):
     """Carry z over one sample (in place) from ``mode``, locating each mode change to one tick; the final mode."""
     if ready[mode]:
@@ -308,6 +368,8 @@ def advance(P, z, mode, T, levels, tables, ready, buf):
             if new == mode or j == 0 or events >= MAX_EVENTS:
                 break
             j -= 1
+        if new != mode and j == 0:
+            _event_correction(P, z, buf, mode, new, T / ticks)
         for k in range(4):
             z[k] = buf[k]
         pos += 1 << j
