@@ -499,7 +499,8 @@ def simulate_candidate(system, scenario, controller: str, rng: TuningRange):
     duration = scenario.duration
     scen = {"inertia": float(scenario.load.inertia), "stable": bool(nominal["stable"]), "verdict": nominal["verdict"],
             "settling_time_5pct": nominal["settling_time_5pct"],
-            "steady_state_error_max": nominal["steady_state_error_max"],
+            # the bound (tuning_error_band) is the paper's figure, read off 1 kHz logs: the logged band compares
+            "steady_state_error_max": nominal["steady_state_error_max_logged"],
             "time_in_saturation": nominal["time_in_saturation"], "duration": duration,
             "within_limit": 1.0 - nominal["time_in_saturation"] / duration,
             "peak_velocity_command": nominal["peak_velocity_command"]}
@@ -539,7 +540,8 @@ def constraints_of(c: Candidate, controller: str, rng: TuningRange, k_s: float, 
                    rng.within_limit, "1", "fraction of the scenario's time the velocity command is inside the limit"),
         Constraint("scenario.error_band", s["steady_state_error_max"] <= rng.error_band,
                    s["steady_state_error_max"], rng.error_band, "N*m",
-                   "largest steady torque error over the scenario's phases (simulator, quantised encoders)", kind="<="),
+                   "largest steady torque error over the scenario's phases at the controller's samples (simulator, "
+                   "quantised encoders; as the paper's 1 kHz logs)", kind="<="),
         Constraint("scenario.stable_over_inertia", n_bad == 0 and s["stable"], float(n_bad), 0.0, "1",
                    f"scenario runs that are not stable, over {len(c.sweep)} inertias of the stability range "
                    f"{m0:.3g}..{m1:.3g} kg*m^2 and the scenario's own", kind="<=",

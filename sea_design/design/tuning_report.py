@@ -183,7 +183,7 @@ def tables(result: TuningResult) -> list[tuple[str, list[str], list[list[str]]]]
         ["stable over the whole grid", _fmt(lb["stable_everywhere"]), _fmt(la["stable_everywhere"]), ""],
         ["linear torque error, free motion", _fmt(lb["tracking_error_linear"]), _fmt(la["tracking_error_linear"]), "N*m"],
         ["scenario: 5 % settling of the torque step", _fmt(sb["settling_time_5pct"]), _fmt(sa["settling_time_5pct"]), "s"],
-        ["scenario: steady error band", _fmt(sb["steady_state_error_max"]), _fmt(sa["steady_state_error_max"]), "N*m"],
+        ["scenario: steady error band (controller's samples)", _fmt(sb["steady_state_error_max"]), _fmt(sa["steady_state_error_max"]), "N*m"],
         ["scenario: time inside the velocity limit", _fmt(sb["within_limit"]), _fmt(sa["within_limit"]), "1"],
         ["scenario runs stable over the inertias", f"{sum(s for _, s, _ in b.sweep)}/{len(b.sweep)}",
          f"{sum(s for _, s, _ in a.sweep)}/{len(a.sweep)}", ""],

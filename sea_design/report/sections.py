@@ -277,7 +277,8 @@ def _offset_phases(d: Design) -> str:
 def _error_outside_offsets(d: Design, metrics: dict) -> float | None:
     """Largest steady-state torque error over the phases without a torque offset, [N*m]; None if not finite."""
     offsets = {p.name for p in d.scenario.phase if p.torque_offset != 0}
-    values = [ph["steady_state_error_max"] for ph in metrics["phases"] if ph["name"] not in offsets]
+    # compared with the paper's band, read off its 1 kHz logs: the band at the controller's samples
+    values = [ph["steady_state_error_max_logged"] for ph in metrics["phases"] if ph["name"] not in offsets]
     if not values or any(v is None or not math.isfinite(v) for v in values):
         return None
     return max(values)
@@ -295,7 +296,7 @@ def _simulation_summary(d: Design) -> str:
             f" after the {step['size']:+g} N*m step at {step['time']:g} s")
     outside = _error_outside_offsets(d, dob)
     if outside is not None:
-        text += f", steady-state error within ±{outside:.3f} N*m outside {_offset_phases(d)}"
+        text += f", steady-state error within ±{outside:.3f} N*m at the controller's samples outside {_offset_phases(d)}"
     label = CONTROLLERS["p"]
     return text + f". {label[0].upper()}{label[1:]}: {p['verdict']}."
 
