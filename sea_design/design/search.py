@@ -17,6 +17,36 @@ from sea_design.calc import batch, gears
 from sea_design.calc.checks import MIN_CONTACT_RATIO
 from sea_design.calc.layout import CODEWHEEL_THICKNESS, READ_GAP, WALL_UNIT
 
+
+@dataclass
+class Spread:
+    """The build spread the search keeps clear of: each toleranced input's standard deviation and the z kept.
+
+    ``sigma(path, nominal)`` is the input's standard deviation, [SI] (0 for an input without a tolerance);
+    every rule below adds ``z`` times the spread of what it compares, so a check sits z standard
+    deviations inside its bound, not on it. ``Spread()`` (z = 0) is the bare search.
+    """
+
+    z: float = 0.0
+    widths: dict = field(default_factory=dict)  # path -> callable(nominal) -> sigma [SI]
+
+    def sigma(self, path: str, nominal=0.0):
+        fn = self.widths.get(path)
+        return np.zeros_like(np.asarray(nominal, dtype=float)) if fn is None else fn(np.asarray(nominal, dtype=float))
+
+    def allowance(self, *terms) -> float:
+        """z x the root sum of squares of (path, nominal) spreads (independent inputs), [SI]."""
+        if self.z == 0:
+            return 0.0
+        return self.z * np.sqrt(sum(np.asarray(self.sigma(p, v)) ** 2 for p, v in terms))
+
+    @property
+    def paths(self) -> list[str]:
+        return sorted(self.widths)
+
+
+NO_SPREAD = Spread()
+
 #: ISO 54 series I modules, [m] (the preferred series; module 0.7 / 0.9 / 1.125 ... of series II are left out).
 ISO54_MODULES = (0.5e-3, 0.6e-3, 0.8e-3, 1.0e-3, 1.25e-3, 1.5e-3, 2.0e-3)
 #: Stock spring-wire diameters drawn to EN 10270-3 (1.4401), [m].
@@ -42,31 +72,44 @@ def _wall(base):
     return max(base["gearbox.min_feature"], WALL_UNIT)
 
 
-def gearbox_length_rule(face_width, base):
+def gearbox_length_rule(face_width, base, spread: Spread = NO_SPREAD):
     """Axial room the gearbox needs (calc/layout.py, layout.gearbox_length): clearance, carrier, clearance,
-    teeth, clearance, cap, clearance, then the motor-side wall 2 f; rounded up to 0.5 mm, [m]."""
+    teeth, clearance, cap, clearance, then the motor-side wall 2 f; plus the spread allowance of the printed
+    face width and gearbox length; rounded up to 0.5 mm, [m]."""
     c, t = base["gearbox.print_clearance"], base["gearbox.carrier_thickness"]
     need = 4 * c + 2 * t + np.asarray(face_width) + 2 * _wall(base)
+    need = need + spread.allowance(("gearbox.face_width", face_width), ("envelope.gearbox_length", need))
     return ceil_to(need + _ROUND_GUARD, 0.5e-3)
 
 
-def shaft_rule(motor, base):
+def shaft_rule(motor, base, spread: Spread = NO_SPREAD):
     """Gearbox length that ends the motor shaft at or above the carrier plate's clearance (calc/layout.py,
-    layout.motor_shaft_end: z_plate - shaft_length >= 2 c + t), 0.5 mm steps, [m]."""
+    layout.motor_shaft_end: z_plate - shaft_length >= 2 c + t), with the spread of the three printed
+    lengths that place the plate; 0.5 mm steps, [m]."""
     c, t = base["gearbox.print_clearance"], base["gearbox.carrier_thickness"]
     need = motor.shaft_length + 2 * c + t - base["envelope.bearing_length"] - base["envelope.mounting_plate_thickness"]
+    need = need + spread.allowance(*((k, base[k]) for k in ("envelope.bearing_length", "envelope.mounting_plate_thickness")),
+                                   ("envelope.gearbox_length", need))
     return ceil_to(need + _ROUND_GUARD, 0.5e-3)
 
 
-def spring_element_length_rule(outer_diameter, encoder_axial, base):
+def spring_element_length_rule(outer_diameter, encoder_axial, base, spread: Spread = NO_SPREAD, wire=None):
     """Axial room of the spring element (calc/layout.py): layout.spring_element_length (3 f output wall, encoder
     module, read gap, codewheel, 2 f end wall), layout.spring_height (coils of outer diameter OD centred between
-    the output wall and the codewheel) and layout.bearing_sleeve; 0.5 mm steps, [m]."""
+    the output wall and the codewheel) and layout.bearing_sleeve, each with the spread of the printed length (and
+    of the coil diameter, wire ``wire`` [m]); 0.5 mm steps, [m]."""
     f, c = _wall(base), base["gearbox.print_clearance"]
     stack = 3 * f + encoder_axial + READ_GAP + CODEWHEEL_THICKNESS + 2 * f
     # room = (B - A) + 2 min(2f, READ_GAP) - 2c with B - A = L - 7f - CODEWHEEL - READ_GAP (layout._axial_checks)
     springs = np.asarray(outer_diameter) + 2 * c + 7 * f + CODEWHEEL_THICKNESS + READ_GAP - 2 * min(2 * f, READ_GAP)
     sleeve = base.get("bearing.spring_element_bearing_width", 0.0) + c + 2 * f + CODEWHEEL_THICKNESS
+    if spread.z:
+        od = np.asarray(outer_diameter)
+        d = od * 0 if wire is None else np.asarray(wire)
+        length = ("envelope.spring_element_length", np.maximum(springs, stack))
+        springs = springs + spread.allowance(length, ("spring_element.mean_diameter", od - d),
+                                             ("spring_element.wire_diameter", d))
+        stack, sleeve = stack + spread.allowance(length), sleeve + spread.allowance(length)
     return ceil_to(np.maximum(np.maximum(springs, stack), sleeve) + _ROUND_GUARD, 0.5e-3)
 
 
@@ -82,7 +125,8 @@ class Trains:
     margin: np.ndarray = field(default=None)
 
 
-def enumerate_trains(base: dict, fixed: dict, zs_range=(12, 40), zp_range=(12, 30)) -> Trains:
+def enumerate_trains(base: dict, fixed: dict, zs_range=(12, 40), zp_range=(12, 30),
+                     spread: Spread = NO_SPREAD) -> Trains:
     """Every (Zs, Zp, N, m, xs, xp) with coaxial, assembly and neighbour conditions, checked by the batch.
 
     ``base`` holds the batch FIELDS of the template (one value each); ``fixed`` the user's fixed gearbox
@@ -113,14 +157,14 @@ def enumerate_trains(base: dict, fixed: dict, zs_range=(12, 40), zp_range=(12, 3
                      ("gearbox.profile_shift_ring", 7)):
         if key in fixed:
             cand = cand[np.isclose(cand[:, col], fixed[key])]
-    return _check_trains(base, cand)
+    return _check_trains(base, cand, spread)
 
 
 def _choices(fixed, key, default):
     return [fixed[key]] if key in fixed else list(default)
 
 
-def _check_trains(base, cand) -> Trains:
+def _check_trains(base, cand, spread: Spread = NO_SPREAD) -> Trains:
     n = len(cand)
     D = {k: np.full(n, v) for k, v in base.items() if k.startswith("gearbox.") or k == "envelope.diameter"}
     names = ("sun_teeth", "planet_teeth", "ring_teeth", "planets", "module", "profile_shift_sun",
@@ -134,8 +178,9 @@ def _check_trains(base, cand) -> Trains:
     for name, s_tip in (("sun", batch._tip_thickness(t, "sun")), ("planet", batch._tip_thickness(t, "planet")),
                         ("ring", batch._ring_tip_thickness(t))):
         b.check(f"gearbox.tip_thickness_{name}", s_tip, D["gearbox.min_feature"])
-    b.check("gearbox.ring_wall", (D["gearbox.housing_outer_diameter"] - t["d_f"]["ring"]) / 2,
-            4 * D["gearbox.min_feature"])
+    hod = D["gearbox.housing_outer_diameter"]  # printed: its radius strays by half the diameter's spread
+    b.check("gearbox.ring_wall", (hod - t["d_f"]["ring"]) / 2,
+            4 * D["gearbox.min_feature"] + spread.allowance(("gearbox.housing_outer_diameter", hod)) / 2)
     ok = np.ones(n, bool)
     for c in b.checks.values():
         ok &= c.ok
@@ -196,6 +241,14 @@ class Springs:
     margin: np.ndarray
     tried: int = 0
     screened: int = 0
+    #: Fewest standard deviations of the build spread between any spring check and its bound (inf: no spread).
+    z: np.ndarray = field(default=None)
+    #: Relative standard deviation of the spring-limited torque tau_h over the build spread.
+    sigma_tau: np.ndarray = field(default=None)
+    #: The spring check with the fewest standard deviations to spare, per spring.
+    z_check: np.ndarray = field(default=None)
+    #: Springs the spread filter left out (their z below the search's).
+    thin: int = 0
 
 
 def tensile_strength(d):
@@ -205,7 +258,7 @@ def tensile_strength(d):
 
 
 def enumerate_springs(base: dict, fixed: dict, tau_needed_h: float, od_max: float,
-                      k_h_bounds=(0.0, math.inf)) -> Springs:
+                      k_h_bounds=(0.0, math.inf), spread: Spread = NO_SPREAD) -> Springs:
     """Spring elements from stock wire: a coarse analytic screen, then the exact batched checks.
 
     ``tau_needed_h`` is the housing torque the element must reach at full range (the requirement times the
@@ -246,7 +299,7 @@ def enumerate_springs(base: dict, fixed: dict, tau_needed_h: float, od_max: floa
            "spring_element.free_length": L0[idx], "spring_element.centerline_radius": r[idx],
            "spring_element.slider_seat_offset": np.round(s, 6), "spring_element.rate": np.round(k[idx], 1),
            "spring_element.tensile_strength": tensile_strength(d[idx])}
-    return _check_springs(base, var, tried, len(np.nonzero(ok)[0]))
+    return _check_springs(base, var, tried, len(np.nonzero(ok)[0]), spread)
 
 
 #: Depth of the ground housing's spring-seat posts behind each ground pivot (geometry/parts.py), [m].
@@ -287,7 +340,7 @@ def fits_housing(base, d, Dm, r, L, s):
     return ok & ((x_at >= half_mod) | (reach_y < sleeve))
 
 
-def _check_springs(base, var, tried, screened) -> Springs:
+def _check_springs(base, var, tried, screened, spread: Spread = NO_SPREAD) -> Springs:
     n = len(var["spring_element.wire_diameter"])
     D = {k: np.full(n, v) for k, v in base.items() if k.startswith("spring_element.")}
     D.update(var)
@@ -301,8 +354,52 @@ def _check_springs(base, var, tried, screened) -> Springs:
     d, Dm, nt = D["spring_element.wire_diameter"], D["spring_element.mean_diameter"], D["spring_element.total_coils"]
     mass = 2 * D["spring_element.sliders"] * np.pi * d**2 / 4 * np.pi * Dm * nt * D["spring_element.density"]
     keep = ok & _spring_inner_ok(base, {k: v for k, v in D.items()}, ok)
-    return Springs({k: v[keep] for k, v in var.items()}, k_h[keep], tau_h[keep], mass[keep], margin[keep],
-                   tried, screened)
+    idx = np.nonzero(keep)[0]
+    D["gearbox.safety_factor"] = np.full(n, base["gearbox.safety_factor"])
+    z, sig_tau, worst = spring_spread({k: v[idx] for k, v in D.items()}, spread)
+    thin = 0
+    if spread.z and np.any(z >= spread.z):  # keep the springs the spread leaves inside every bound
+        thin = int(np.sum(z < spread.z))
+        idx, z, sig_tau, worst = idx[z >= spread.z], z[z >= spread.z], sig_tau[z >= spread.z], worst[z >= spread.z]
+    return Springs({k: v[idx] for k, v in var.items()}, k_h[idx], tau_h[idx], mass[idx], margin[idx],
+                   tried, screened, z, sig_tau, worst, thin)
+
+
+def spring_spread(D: dict, spread: Spread):
+    """Each spring element's distance from its checks' bounds in standard deviations of the build spread.
+
+    Central differences of the batched spring checks (spring_element_batch, spring_tension_batch) at +/- one
+    standard deviation of each toleranced spring input, combined as independent: for each check,
+    sigma_gap^2 = sum_i ((gap(x_i + s_i) - gap(x_i - s_i)) / 2)^2 and z = gap / sigma_gap. Returns
+    (z of the nearest check, the relative standard deviation of the housing torque tau_h, that check's id),
+    one per spring; z = inf and sigma 0 without a spread.
+    """
+    n = len(D["spring_element.wire_diameter"])
+    paths = [p for p in spread.paths if p in D and p.startswith("spring_element.")]
+    if not spread.z or not paths or n == 0:
+        return np.full(n, np.inf), np.zeros(n), np.full(n, "", dtype=object)
+    rows = 1 + 2 * len(paths)
+    big = {k: np.tile(v, rows) for k, v in D.items()}
+    for i, p in enumerate(paths):
+        s = spread.sigma(p, D[p])
+        big[p][(1 + 2 * i) * n:(2 + 2 * i) * n] += s
+        big[p][(2 + 2 * i) * n:(3 + 2 * i) * n] -= s
+    b = batch._B(n * rows)
+    _, tau_h = batch.spring_element_batch(big, b, extrema=False)
+    batch.spring_tension_batch(big, b)
+    z, worst = np.full(n, np.inf), np.full(n, "", dtype=object)
+    for key, c in b.checks.items():
+        gap = (c.value - c.bound if c.kind == ">=" else c.bound - c.value).reshape(rows, n)
+        applies = ~(c.ok[:n] & (gap[0] < 0))  # a check passed for a design it does not apply to
+        with np.errstate(invalid="ignore", divide="ignore"):
+            diff = np.nan_to_num((gap[1::2] - gap[2::2]) / 2, nan=0.0, posinf=0.0, neginf=0.0)
+            zk = np.where(np.isfinite(gap[0]), gap[0] / np.sqrt(np.sum(diff**2, axis=0)), np.inf)
+        zk = np.where(applies, np.nan_to_num(zk, nan=np.inf), np.inf)
+        worst = np.where(zk < z, key, worst)
+        z = np.minimum(z, zk)
+    t = tau_h.reshape(rows, n)
+    sig = np.sqrt(np.sum(((t[1::2] - t[2::2]) / 2) ** 2, axis=0)) / np.abs(t[0])
+    return z, sig, worst
 
 
 def _spring_inner_ok(base, D, ok):
@@ -355,8 +452,13 @@ class Combination:
         return ok
 
 
-def combine_motor(i_motor: int, motor, tr: Trains, sp: Springs, base: dict, goal: dict, t_idx=None) -> Combination:
-    """Every (train in t_idx, spring) with motor i_motor: coupled checks as margins (>= 0 passes), objectives."""
+def combine_motor(i_motor: int, motor, tr: Trains, sp: Springs, base: dict, goal: dict, t_idx=None,
+                  spread: Spread = NO_SPREAD) -> Combination:
+    """Every (train in t_idx, spring) with motor i_motor: coupled checks as margins (>= 0 passes), objectives.
+
+    With a spread, the spring-limited torque counts z of its standard deviations low against the requirement
+    and high against the root stress (the face width), and the lengths keep z of theirs (the rules above).
+    """
     t_idx = np.arange(len(tr.N_io)) if t_idx is None else t_idx
     ti, si = (a.reshape(-1) for a in np.meshgrid(t_idx, np.arange(len(sp.k_h)), indexing="ij"))
     N_io, N_oh = tr.N_io[ti], tr.N_oh[ti]
@@ -367,16 +469,23 @@ def combine_motor(i_motor: int, motor, tr: Trains, sp: Springs, base: dict, goal
                                                                                               motor.velocity_limit)
     tau_req, w_req = goal["torque"], goal["speed"]
     tau_out = sp.tau_h[si] / N_oh
+    z_tau = spread.z * (sp.sigma_tau[si] if sp.sigma_tau is not None else 0.0)  # relative torque allowance
     k_s = sp.k_h[si] / N_oh**2
     allow = base["gearbox.root_stress_limit"] / base["gearbox.safety_factor"]
     m = tr.var["gearbox.module"][ti]
-    b = np.maximum(ceil_to(tr.stress_per_torque[ti] * tau_out / allow, 1e-3), ceil_to(6 * m, 1e-3))
+    need = tr.stress_per_torque[ti] * tau_out / allow  # face width at the stress limit, [m]
+    if spread.z:  # stress ~ torque / b: both stray; sigma_b taken at the bare need (b only grows from it)
+        need = need * (1 + np.sqrt(z_tau**2 + (spread.allowance(("gearbox.face_width", need)) / need) ** 2))
+    b = np.maximum(ceil_to(need, 1e-3), ceil_to(6 * m + spread.allowance(("gearbox.face_width", 6 * m)), 1e-3))
     if goal.get("face_width") is not None:  # fixed by the user: the stress check decides
-        b = np.where(tr.stress_per_torque[ti] * tau_out / allow <= goal["face_width"], goal["face_width"], np.nan)
-    gl = np.maximum(gearbox_length_rule(b, base), shaft_rule(motor, base))
+        b = np.where(need <= goal["face_width"], goal["face_width"], np.nan)
+    gl = np.maximum(gearbox_length_rule(b, base, spread), shaft_rule(motor, base, spread))
     od = sp.var["spring_element.mean_diameter"][si] + sp.var["spring_element.wire_diameter"][si]
-    sel = spring_element_length_rule(od, goal["encoder_axial"], base)
+    sel = spring_element_length_rule(od, goal["encoder_axial"], base, spread, sp.var["spring_element.wire_diameter"][si])
     length = sel + gl + base["envelope.bearing_length"] + motor.thickness + base["envelope.mounting_plate_thickness"]
+    spread_length = spread.allowance(("envelope.spring_element_length", sel), ("envelope.gearbox_length", gl),
+                                     *((k, base[k]) for k in ("envelope.bearing_length",
+                                                              "envelope.mounting_plate_thickness")))
     D = max(motor.diameter, base["gearbox.housing_outer_diameter"] + 2 * (base["gearbox.print_clearance"]
                                                                            + GROUND_WALL))
     D = float(np.ceil(D * 1e3 - 1e-9) * 1e-3) if goal.get("diameter") is None else goal["diameter"]
@@ -389,8 +498,9 @@ def combine_motor(i_motor: int, motor, tr: Trains, sp: Springs, base: dict, goal
     rel = lambda v, bound: (v - bound) / abs(bound)  # noqa: E731 (>= bound passes)
     margins = {"gearbox.root_stress": np.where(np.isnan(b), -1.0, 0.0),
                "requirements.torque_motor": rel(tau_m, tau_req), "requirements.speed_motor": rel(w_m, w_req),
-               "requirements.speed_limit": rel(w_lim, w_req), "requirements.torque_spring": rel(tau_out, tau_req),
-               "envelope.max_length": rel(goal["length_max"], length),
+               "requirements.speed_limit": rel(w_lim, w_req),
+               "requirements.torque_spring": rel(tau_out * (1 - z_tau), tau_req),
+               "envelope.max_length": rel(goal["length_max"], length + spread_length),
                "envelope.max_diameter": np.full(ti.size, rel(goal["diameter_max"], D))}
     if goal.get("stiffness_min") is not None:
         margins["design.stiffness_min"] = rel(k_s, goal["stiffness_min"])

@@ -18,14 +18,16 @@ import numpy as np
 from pydantic import TypeAdapter, ValidationError
 
 from sea_design.calc import batch
-from sea_design.design import search
+from sea_design.design import search, tolerance_yield
 from sea_design.spec import SpecError, reference_spec_path, spec_from_dict
 from sea_design.spec import model as M
 from sea_design.spec.catalogue import CatalogueMotor, load_catalogue
+from sea_design.spec.tolerances import load_tolerances
 from sea_design.spec.units import LENGTH, ROTARY_STIFFNESS, UnitError, parse_quantity
 
 OBJECTIVES = ("power_density", "mass", "stiffness")
-DESIGN_KEYS = ("diameter_max", "length_max", "objective", "stiffness_output_min", "stiffness_output_max", "motor")
+DESIGN_KEYS = ("diameter_max", "length_max", "objective", "stiffness_output_min", "stiffness_output_max", "motor",
+               "yield_min", "yield_samples")
 SECTIONS = {"requirements": M.Requirements, "motor": M.Motor, "gearbox": M.Gearbox,
             "spring_element": M.SpringElement, "encoder": M.Encoder, "envelope": M.Envelope,
             "controller": M.Controller, "bearing": M.Bearing, "mri": M.Mri}
@@ -50,6 +52,10 @@ class Request:
     stiffness_max: float | None
     motor: str | None
     source: str = ""
+    #: Tolerance yield the chosen design must show (Wilson lower limit) over the default tolerances.
+    yield_min: float = tolerance_yield.YIELD_MIN
+    #: Monte Carlo samples per candidate for its yield.
+    yield_samples: int = tolerance_yield.YIELD_SAMPLES
 
 
 def read_request(path: str | Path) -> Request:
@@ -99,7 +105,8 @@ def _lines(err: ValidationError, source: str) -> list[str]:
 
 def _design_table(design, source, errors) -> dict:
     out = {"diameter_max": math.nan, "length_max": math.nan, "objective": "power_density", "stiffness_min": None,
-           "stiffness_max": None, "motor": None}
+           "stiffness_max": None, "motor": None, "yield_min": tolerance_yield.YIELD_MIN,
+           "yield_samples": tolerance_yield.YIELD_SAMPLES}
     if not isinstance(design, dict):
         errors.append(f"{source}: design: expected a table")
         return out
@@ -131,10 +138,33 @@ def _design_table(design, source, errors) -> dict:
             out["motor"] = load_catalogue().get(str(design["motor"])).name
         except SpecError as err:
             errors.append(f"{source}: design.motor: {err}")
+    _yield_fields(design, source, errors, out)
     if out["stiffness_min"] is not None and out["stiffness_max"] is not None and \
             out["stiffness_min"] > out["stiffness_max"]:
         errors.append(f"{source}: design.stiffness_output_min must not exceed design.stiffness_output_max")
     return out
+
+
+#: Monte Carlo samples a requirements file may ask per candidate (fewer say nothing; more take minutes).
+YIELD_SAMPLES_RANGE = (100, 100_000)
+
+
+def _yield_fields(design, source, errors, out) -> None:
+    """[design] yield_min (a fraction in [0, 1)) and yield_samples (a whole number in YIELD_SAMPLES_RANGE)."""
+    if "yield_min" in design:
+        v = design["yield_min"]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 <= v < 1.0:
+            errors.append(f"{source}: design.yield_min: expected a fraction from 0 to below 1 (e.g. 0.95; 0 turns "
+                          f"the floor off; 1 cannot be shown by sampling), got {v!r}")
+        else:
+            out["yield_min"] = float(v)
+    if "yield_samples" in design:
+        v = design["yield_samples"]
+        lo, hi = YIELD_SAMPLES_RANGE
+        if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+            errors.append(f"{source}: design.yield_samples: expected a whole number from {lo} to {hi}, got {v!r}")
+        else:
+            out["yield_samples"] = v
 
 
 def _fixed_si(fixed, source, errors) -> dict[str, float]:
@@ -171,6 +201,8 @@ class Candidate:
     figures: dict[str, float]
     margins: dict[str, float]
     rank: int = 0
+    #: Its tolerance yield (tolerance_yield.YieldEstimate), where it was estimated.
+    yield_estimate: Any = None
 
 
 @dataclass
@@ -237,23 +269,28 @@ def _rank_key(objective: str, fig: dict, robust: np.ndarray) -> np.ndarray:
     return np.lexsort((-robust, rounded))
 
 
-def search_space(request: Request, progress: Callable[[str], None], seed: int = 0):
-    """Trains, springs and every motor's feasible combinations, best first (at most 20,000 per motor)."""
+def search_space(request: Request, progress: Callable[[str], None], seed: int = 0,
+                 spread: search.Spread = search.NO_SPREAD):
+    """Trains, springs and every motor's feasible combinations, best first (at most 20,000 per motor).
+
+    ``spread``: the build spread every rule keeps clear of (search.Spread; the default, none).
+    """
     base, goal = _base(request)
     fixed = request.fixed_si
-    trains = search.enumerate_trains(base, fixed)
+    trains = search.enumerate_trains(base, fixed, spread=spread)
     progress(f"gear trains: {trains.tried} enumerated, {len(trains.N_io)} pass the gear checks")
     if len(trains.N_io) == 0:
         return base, goal, trains, None, [], []
     n_lo, n_hi = float(trains.N_oh.min()), float(trains.N_oh.max())
     k_bounds = ((goal["stiffness_min"] or 0.0) * n_lo**2, (goal["stiffness_max"] or math.inf) * n_hi**2)
     od_max = (fixed.get("envelope.spring_element_length", 14e-3) - 4.5e-3)
-    springs = search.enumerate_springs(base, fixed, goal["torque"] * n_lo, od_max, k_bounds)
+    springs = search.enumerate_springs(base, fixed, goal["torque"] * n_lo, od_max, k_bounds, spread)
     if len(springs.k_h) == 0:  # nothing reaches the torque: search again without it, to say how far it misses
-        springs = search.enumerate_springs(base, fixed, 0.0, od_max)
+        springs = search.enumerate_springs(base, fixed, 0.0, od_max, spread=spread)
+    thin = f" ({springs.thin} more within {spread.z:.2f} sigma of a spring check's bound left out)" if springs.thin else ""
     progress(f"spring elements: {springs.tried} enumerated, {springs.screened} pass the screen, "
-             f"{len(springs.k_h)} pass the spring checks")
-    return base, goal, trains, springs, *_combine_all(request, base, goal, trains, springs, progress, seed)
+             f"{len(springs.k_h)} pass the spring checks{thin}")
+    return base, goal, trains, springs, *_combine_all(request, base, goal, trains, springs, progress, seed, spread)
 
 
 #: Best combinations kept per motor.
@@ -262,7 +299,7 @@ KEEP_PER_MOTOR = 20000
 TRAIN_CHUNK = 64
 
 
-def _combine_all(request, base, goal, trains, springs, progress, seed):
+def _combine_all(request, base, goal, trains, springs, progress, seed, spread):
     motors = _motors(request)
     rng = np.random.default_rng(seed)
     kept, best_miss, evaluated = [], None, 0
@@ -270,7 +307,8 @@ def _combine_all(request, base, goal, trains, springs, progress, seed):
         order = rng.permutation(len(trains.N_io))  # --seed: the order ties are met in
         pool = []
         for start in range(0, len(order), TRAIN_CHUNK):
-            c = search.combine_motor(i, motor, trains, springs, base, goal, np.sort(order[start:start + TRAIN_CHUNK]))
+            c = search.combine_motor(i, motor, trains, springs, base, goal, np.sort(order[start:start + TRAIN_CHUNK]),
+                                     spread)
             evaluated += len(c.motor)
             margins = np.vstack(list(c.margins.values()))
             worst = margins.min(axis=0)
@@ -458,30 +496,104 @@ def verify(request: Request, cands: list[Candidate], ratio_range, progress, cad:
 
 
 def synthesise(request: Request, seed: int = 0, progress: Callable[[str], None] = lambda s: None,
-               cad: bool = True, front_size: int = 3000) -> Result:
-    """Search, verify the best candidates with evaluate(spec, cad=True), and return the outcome."""
+               cad: bool = True, front_size: int = 3000, spread: bool = True) -> Result:
+    """Search, estimate the best candidates' tolerance yields, verify those that reach the floor with
+    evaluate(spec, cad=True), and return the outcome.
+
+    ``spread=False`` searches without the build-spread allowances (the bare search, for comparison); the
+    yield floor still decides.
+    """
     import time
 
     t0 = time.perf_counter()
-    base, goal, trains, springs, kept, best_miss, evaluated = _search(request, progress, seed)
+    tolerances = load_tolerances()
+    allow = tolerance_yield.spread_from(tolerances, request.yield_min) if spread else search.NO_SPREAD
+    base, goal, trains, springs, kept, best_miss, evaluated = _search(request, progress, seed, allow)
+    if not kept and allow.z:  # nothing clears the spread: the bare search, so the yield can say how far it is
+        progress(f"no design keeps {allow.z:.2f} sigma of the build spread from every bound; searching without it")
+        allow = search.NO_SPREAD
+        base, goal, trains, springs, kept, best_miss, evaluated = _search(request, progress, seed, allow)
     stats = {"trains_enumerated": trains.tried, "trains_feasible": int(len(trains.N_io)),
              "springs_enumerated": springs.tried if springs else 0,
              "springs_feasible": int(len(springs.k_h)) if springs else 0,
-             "designs_combined": evaluated, "designs_feasible_kept": len(kept),
+             "designs_combined": evaluated, "designs_feasible_kept": len(kept), "spread_z": round(allow.z, 4),
              "search_seconds": round(time.perf_counter() - t0, 3)}
     ratio_range = (float(trains.N_io.min()), float(trains.N_io.max())) if len(trains.N_io) else (0.1, 0.5)
     progress(f"search: {evaluated} designs combined in {stats['search_seconds']:.1f} s, {len(kept)} feasible kept")
-    chosen, data, prov, ev, tried, log = verify(request, kept, ratio_range, progress, cad)
-    stats.update(verified=tried, verify_log=log, total_seconds=round(time.perf_counter() - t0, 3))
+    robust, ylog = rank_by_yield(request, kept, ratio_range, tolerances, seed, progress)
+    stats.update(yield_seconds=round(time.perf_counter() - t0 - stats["search_seconds"], 3))
+    chosen, data, prov, ev, tried, log = verify(request, robust, ratio_range, progress, cad)
+    stats.update(verified=tried, verify_log=log, yield_log=ylog, total_seconds=round(time.perf_counter() - t0, 3))
     front = _front(kept[:front_size])
+    for cand in (c for c in kept if c.yield_estimate is not None and c not in front):
+        front.append(cand)  # every candidate whose yield was estimated is shown, with why it was passed over
     if chosen is not None and chosen not in front:
         front.insert(0, chosen)
-    binding = [] if chosen else _binding(request, goal, trains, springs, best_miss, log)
+    if chosen is not None:
+        binding = []
+    elif kept and not robust:
+        binding = [_yield_binding(request, kept)]
+    else:
+        binding = _binding(request, goal, trains, springs, best_miss, log)
     return Result(request, chosen is not None, chosen, data, prov or {}, front, binding, ev, stats)
 
 
-def _search(request, progress, seed):
-    out = search_space(request, progress, seed)
+#: Candidates whose yield is estimated at most, and those reaching the floor that are enough to go on with.
+MAX_YIELD_CANDIDATES, ENOUGH_ROBUST = 40, 4
+
+
+def rank_by_yield(request: Request, kept: list[Candidate], ratio_range, tolerances, seed: int,
+                  progress) -> tuple[list[Candidate], list[dict]]:
+    """The candidates, in rank order, whose estimated yield reaches the floor (Wilson lower limit >= yield_min),
+    and a log of every estimate (rank, yield, interval, met, the reason a candidate was passed over).
+
+    Candidates are estimated in rank order (objective first) until ENOUGH_ROBUST reach the floor or
+    MAX_YIELD_CANDIDATES were tried; a spring whose yield is limited by its own checks is not tried again
+    with another train or motor. Every candidate sees the same random numbers (the seed).
+    """
+    robust, log, thin_springs, tried = [], [], set(), 0
+    for cand in kept:
+        if tried >= MAX_YIELD_CANDIDATES or len(robust) >= ENOUGH_ROBUST:
+            break
+        if cand.var["_spring"] in thin_springs:
+            continue
+        data, _ = build_spec_dict(request, cand, ratio_range)
+        try:
+            spec = spec_from_dict(data, "<synthesised>")
+        except SpecError:
+            continue  # verify() reports it for the candidates it reaches
+        tried += 1
+        est = tolerance_yield.estimate_yield(spec, tolerances, request.yield_samples, seed)
+        cand.yield_estimate = est
+        met = est.meets(request.yield_min)
+        entry = {"rank": cand.rank, "yield": est.value, "ci": list(est.ci), "met": met}
+        if met:
+            robust.append(cand)
+        else:
+            entry["passed_over"] = est.reason(request.yield_min)
+            if est.limiting and all(c.startswith("spring.") for c, _, _ in est.limiting[:1]):
+                thin_springs.add(cand.var["_spring"])
+        log.append(entry)
+        progress(f"yield #{cand.rank}: {est.value:.3f} [{est.ci[0]:.3f}, {est.ci[1]:.3f}] of {est.samples} samples"
+                 + ("" if met else f": passed over ({entry['passed_over']})"))
+    return robust, log
+
+
+def _yield_binding(request: Request, kept: list[Candidate]) -> dict:
+    """The failed check when feasible designs exist but none reaches the yield floor: the best yield found."""
+    est = [c.yield_estimate for c in kept if c.yield_estimate is not None]
+    if not est:
+        return {"check": "design.yield_min", "margin": None, "text": "design.yield_min: no candidate could be "
+                "sampled (every synthesised spec was invalid)"}
+    best = max(est, key=lambda e: (e.ci[0], e.value))
+    return {"check": "design.yield_min", "margin": round(best.ci[0] - request.yield_min, 4), "value": best.value,
+            "ci": list(best.ci), "needed": request.yield_min, "samples": best.samples,
+            "text": f"design.yield_min: no candidate reaches a tolerance yield of {request.yield_min:g} "
+                    f"(Wilson lower limit); the best of {len(est)} estimated: {best.reason(request.yield_min)}"}
+
+
+def _search(request, progress, seed, spread=search.NO_SPREAD):
+    out = search_space(request, progress, seed, spread)
     if len(out) == 6:  # no gear train
         base, goal, trains, springs, kept, best = out
         return base, goal, trains, springs, kept, best, 0
