@@ -489,7 +489,7 @@ def design(
     requirements: Path = typer.Argument(..., metavar="REQUIREMENTS", help="Requirements file (TOML): format_version, name, [requirements], "
                                         "[design]; any spec field given is fixed.", show_default=False),
     out: Path = typer.Option(..., "--out", "-o", metavar="DIR", help="Folder for spec.toml, candidates.csv/.json and pareto.png."),
-    as_json: bool = typer.Option(False, "--json", help="Print {found, spec, objective, derived, binding} only."),
+    as_json: bool = typer.Option(False, "--json", help="Print {found, spec, objective, derived, binding, yield} only."),
     top: int = typer.Option(50, "--top", min=1, help="Pareto-front designs written to candidates.csv/.json."),
     seed: int = typer.Option(0, "--seed", help="Seed for the order ties are met in (same seed, same design)."),
 ) -> None:
@@ -507,17 +507,22 @@ def design(
     if as_json:
         payload = summary(result)
         payload["spec"] = str(out / "spec.toml") if result.found else None
-        typer.echo(json.dumps({k: payload[k] for k in ("found", "spec", "objective", "derived", "binding")},
+        typer.echo(json.dumps({k: payload[k] for k in ("found", "spec", "objective", "derived", "binding", "yield")},
                               indent=2, default=float))
     elif result.found:
         f = result.chosen.figures
         typer.echo(f"sea design: {request.name} -> {out}/spec.toml: {result.chosen.motor.name}, N_i^o {f['ratio']:.4f}, "
-                   f"k_s {f['stiffness']:.2f} N*m/rad, {f['power_density'] / 1e3:.2f} W/L, length {f['length'] * 1e3:.1f} mm")
+                   f"k_s {f['stiffness']:.2f} N*m/rad, {f['power_density'] / 1e3:.2f} W/L, length {f['length'] * 1e3:.1f} mm"
+                   + _yield_text(result.chosen.yield_estimate))
     else:
         typer.echo(f"sea design: {request.name}: no feasible design; binding:")
         for b in result.binding:
             typer.echo(f"  {b['text']}")
     raise typer.Exit(code=0 if result.found else 1)
+
+
+def _yield_text(est) -> str:
+    return "" if est is None else f", tolerance yield {est.value:.3f} [{est.ci[0]:.3f}, {est.ci[1]:.3f}]"
 
 
 @app.command(cls=_Command)

@@ -33,7 +33,7 @@ def test_wrist_design_found_and_passes_every_check(wrist):
     res, out = wrist
     assert res.exit_code == 0, res.output
     payload = json.loads(res.stdout)
-    assert set(payload) == {"found", "spec", "objective", "derived", "binding"}
+    assert set(payload) == {"found", "spec", "objective", "derived", "binding", "yield"}
     assert payload["found"] is True and payload["binding"] == []
     spec = load_spec(out / "spec.toml")
     ev = evaluate(spec, cad=True)

@@ -191,8 +191,14 @@ def _check_trains(base, cand, spread: Spread = NO_SPREAD) -> Trains:
     b.check("gearbox.trochoid_interference", gap, 0.0)
     ok &= b.checks["gearbox.trochoid_interference"].ok
     stress, printed = np.full(n, np.nan), np.zeros((n, 5))
+    radial = {k: np.full(n, np.nan) for k in ("d_f_sun", "d_f_planet", "d_a_ring", "a_sp")}
     for i in np.nonzero(ok)[0]:  # the printed tooth (as evaluate checks it), once per surviving train
-        stress[i], printed[i] = _printed_stress(D, i)
+        stress[i], printed[i], p = _printed_stress(D, i)
+        for k in radial:
+            radial[k][i] = p[k]
+    _radial_train_checks(base, D, b, radial, ok)
+    for key in TRAIN_RADIAL:
+        ok &= b.checks[key].ok
     for j, (key, bound) in enumerate((("gearbox.contact_ratio_sun_planet", MIN_CONTACT_RATIO),
                                       ("gearbox.contact_ratio_planet_ring", MIN_CONTACT_RATIO),
                                       ("gearbox.tip_thickness_sun", D["gearbox.min_feature"]),
@@ -216,7 +222,24 @@ def _printed_stress(D, i):
     sig = [p["vdi_sun"], p["vdi_planet"]] + ([] if math.isnan(lewis) else [1.0 / (D["gearbox.module"][i] * lewis)])
     # A tooth the ISO 6336-3 construction cannot rate is left out (evaluate would not evaluate its stress).
     stress = math.nan if any(math.isnan(x) for x in sig) else p["F_per_torque"] * max(sig)
-    return stress, (p["eps_sp"], p["eps_pr"], p["tip_sun"], p["tip_planet"], p["tip_ring"])
+    return stress, (p["eps_sp"], p["eps_pr"], p["tip_sun"], p["tip_planet"], p["tip_ring"]), p
+
+
+#: calc/layout.py's radial checks that read only the gear train and the template's bought parts (not the motor):
+#: a train that fails one fails in every design.
+TRAIN_RADIAL = ("layout.planet_bore_wall", "layout.carrier_plate", "layout.bearing_inner_ring",
+                "layout.bearing_inner_row")
+
+
+def _radial_train_checks(base, D, b, radial, ok) -> None:
+    """batch.layout_radial_batch's TRAIN_RADIAL checks on the trains that pass the rest, into the builder."""
+    n = len(ok)
+    full = {**{k: np.full(n, v) for k, v in base.items()}, **D}
+    sub = batch._B(n)
+    batch.layout_radial_batch(full, sub, {k: np.where(ok, v, 0.0) for k, v in radial.items()})
+    for key in TRAIN_RADIAL:
+        c = sub.checks[key]
+        b.check(key, np.where(ok, c.value, -np.inf), c.bound, c.kind)
 
 
 #: Mean-diameter grid, [m], and the spring index range accepted (EN 13906-1: about 4 to 20).
@@ -356,7 +379,8 @@ def _check_springs(base, var, tried, screened, spread: Spread = NO_SPREAD) -> Sp
     keep = ok & _spring_inner_ok(base, {k: v for k, v in D.items()}, ok)
     idx = np.nonzero(keep)[0]
     D["gearbox.safety_factor"] = np.full(n, base["gearbox.safety_factor"])
-    z, sig_tau, worst = spring_spread({k: v[idx] for k, v in D.items()}, spread)
+    inner = base["gearbox.print_clearance"] + base["bearing.spring_element_bearing_od"] / 2 + 4 * _wall(base)
+    z, sig_tau, worst = spring_spread({k: v[idx] for k, v in D.items()}, spread, inner)
     thin = 0
     if spread.z and np.any(z >= spread.z):  # keep the springs the spread leaves inside every bound
         thin = int(np.sum(z < spread.z))
@@ -365,14 +389,15 @@ def _check_springs(base, var, tried, screened, spread: Spread = NO_SPREAD) -> Sp
                    tried, screened, z, sig_tau, worst, thin)
 
 
-def spring_spread(D: dict, spread: Spread):
+def spring_spread(D: dict, spread: Spread, inner: float | None = None):
     """Each spring element's distance from its checks' bounds in standard deviations of the build spread.
 
     Central differences of the batched spring checks (spring_element_batch, spring_tension_batch) at +/- one
     standard deviation of each toleranced spring input, combined as independent: for each check,
     sigma_gap^2 = sum_i ((gap(x_i + s_i) - gap(x_i - s_i)) / 2)^2 and z = gap / sigma_gap. Returns
     (z of the nearest check, the relative standard deviation of the housing torque tau_h, that check's id),
-    one per spring; z = inf and sigma 0 without a spread.
+    one per spring; z = inf and sigma 0 without a spread. ``inner``: layout.spring_inner's bound (clearance +
+    bearing sleeve, [m]) to take that check too (the innermost coil over the range).
     """
     n = len(D["spring_element.wire_diameter"])
     paths = [p for p in spread.paths if p in D and p.startswith("spring_element.")]
@@ -385,8 +410,11 @@ def spring_spread(D: dict, spread: Spread):
         big[p][(1 + 2 * i) * n:(2 + 2 * i) * n] += s
         big[p][(2 + 2 * i) * n:(3 + 2 * i) * n] -= s
     b = batch._B(n * rows)
-    _, tau_h = batch.spring_element_batch(big, b, extrema=False)
+    _, tau_h = batch.spring_element_batch(big, b, extrema=inner is not None)
     batch.spring_tension_batch(big, b)
+    if inner is not None:
+        od = big["spring_element.mean_diameter"] + big["spring_element.wire_diameter"]
+        b.check("layout.spring_inner", b.derived["spring.centerline_min"] - od / 2, inner)
     z, worst = np.full(n, np.inf), np.full(n, "", dtype=object)
     for key, c in b.checks.items():
         gap = (c.value - c.bound if c.kind == ">=" else c.bound - c.value).reshape(rows, n)

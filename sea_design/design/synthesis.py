@@ -524,11 +524,11 @@ def synthesise(request: Request, seed: int = 0, progress: Callable[[str], None] 
     stats.update(yield_seconds=round(time.perf_counter() - t0 - stats["search_seconds"], 3))
     chosen, data, prov, ev, tried, log = verify(request, robust, ratio_range, progress, cad)
     stats.update(verified=tried, verify_log=log, yield_log=ylog, total_seconds=round(time.perf_counter() - t0, 3))
-    front = _front(kept[:front_size])
-    for cand in (c for c in kept if c.yield_estimate is not None and c not in front):
-        front.append(cand)  # every candidate whose yield was estimated is shown, with why it was passed over
-    if chosen is not None and chosen not in front:
-        front.insert(0, chosen)
+    # The chosen design first, then every candidate whose yield was estimated (with why it was passed over),
+    # then the rest of the Pareto front.
+    estimated = [c for c in kept if c.yield_estimate is not None]
+    first = ([chosen] if chosen is not None else []) + [c for c in estimated if c is not chosen]
+    front = first + [c for c in _front(kept[:front_size]) if c not in first]
     if chosen is not None:
         binding = []
     elif kept and not robust:
@@ -538,6 +538,8 @@ def synthesise(request: Request, seed: int = 0, progress: Callable[[str], None] 
     return Result(request, chosen is not None, chosen, data, prov or {}, front, binding, ev, stats)
 
 
+#: Checks a spring element alone decides (its own and its layout's): limited by one, the spring is not tried again.
+SPRING_OWN = ("spring.", "layout.spring_", "layout.slider_", "layout.encoder_room")
 #: Candidates whose yield is estimated at most, and those reaching the floor that are enough to go on with.
 MAX_YIELD_CANDIDATES, ENOUGH_ROBUST = 40, 4
 
@@ -571,7 +573,7 @@ def rank_by_yield(request: Request, kept: list[Candidate], ratio_range, toleranc
             robust.append(cand)
         else:
             entry["passed_over"] = est.reason(request.yield_min)
-            if est.limiting and all(c.startswith("spring.") for c, _, _ in est.limiting[:1]):
+            if est.limiting and est.limiting[0][0].startswith(SPRING_OWN):
                 thin_springs.add(cand.var["_spring"])
         log.append(entry)
         progress(f"yield #{cand.rank}: {est.value:.3f} [{est.ci[0]:.3f}, {est.ci[1]:.3f}] of {est.samples} samples"
@@ -661,6 +663,11 @@ def header(result: Result) -> list[str]:
                   f"(estimate), k_s {f['stiffness']:.2f} N*m/rad, N_i^o {f['ratio']:.4f}.",
                   f"Passed `sea check` and `sea check --cad` when written ({result.stats.get('verified')} "
                   "candidate(s) verified)."]
+        est = c.yield_estimate
+        if est is not None:
+            lines.append(f"Tolerance yield (default tolerances, {est.samples} samples, seed {est.seed}): {est.value:.3f}, "
+                         f"95 % interval {est.ci[0]:.3f} to {est.ci[1]:.3f} (floor {r.yield_min:g}); `sea study` "
+                         "measures it.")
     return lines
 
 
@@ -671,9 +678,34 @@ def _rows(result: Result) -> list[dict]:
         row.update({f"objective.{k}": c.figures[k] for k in OBJECTIVES})
         row.update({f"figure.{k}": v for k, v in c.figures.items() if k not in OBJECTIVES})
         row.update({f"margin.{k}": v for k, v in c.margins.items()})
+        row.update(_yield_columns(c, result.request.yield_min))
         row.update({k: v for k, v in c.var.items() if not k.startswith("_")})
         rows.append(row)
     return rows
+
+
+def _yield_columns(c: Candidate, floor: float) -> dict:
+    """A candidate's yield columns (empty where it was not estimated): value, interval, met, what limits it."""
+    est = c.yield_estimate
+    if est is None:
+        return {}
+    row = {"yield": est.value, "yield.ci_low": est.ci[0], "yield.ci_high": est.ci[1], "yield.samples": est.samples,
+           "yield.met": est.meets(floor),
+           "yield.limiting": "; ".join(f"{k} {share:.4f} (nominal margin {m:+.4f})" for k, share, m in est.limiting)}
+    if not row["yield.met"]:
+        row["yield.passed_over"] = est.reason(floor)
+    return row
+
+
+def yield_record(result: Result) -> dict:
+    """The yield part of candidates.json and of --json: floor, samples, the chosen design's estimate, and each
+    candidate estimated before it with the reason it was passed over."""
+    r, c = result.request, result.chosen
+    return {"floor": r.yield_min, "samples": r.yield_samples, "criterion": "Wilson 95 % lower limit >= floor",
+            "spread_z": result.stats.get("spread_z"),
+            "chosen": c.yield_estimate.record() if c is not None and c.yield_estimate is not None else None,
+            "passed_over": [{"rank": e["rank"], "reason": e["passed_over"]} for e in result.stats.get("yield_log", [])
+                            if "passed_over" in e and (c is None or e["rank"] < c.rank)]}
 
 
 def write_outputs(result: Result, out: Path, top: int = 50, extras: bool = True) -> list[str]:
@@ -698,7 +730,8 @@ def write_outputs(result: Result, out: Path, top: int = 50, extras: bool = True)
                 w.writeheader()
                 w.writerows(rows)
             payload = {"found": result.found, "objective": result.request.objective, "binding": result.binding,
-                       "stats": result.stats, "request": request_record(result.request), "pareto_front": rows}
+                       "yield": yield_record(result), "stats": result.stats, "request": request_record(result.request),
+                       "pareto_front": rows}
             (tmp / "candidates.json").write_text(json.dumps(payload, indent=2, default=float) + "\n")
             _plot(result, tmp / "pareto.png")
             written += ["candidates.csv", "candidates.json", "pareto.png"]
@@ -711,7 +744,7 @@ def request_record(r: Request) -> dict:
     return {"file": r.source, "name": r.name, "title": r.title, "requirements": r.requirements,
             "design": {"diameter_max": r.diameter_max, "length_max": r.length_max, "objective": r.objective,
                        "stiffness_output_min": r.stiffness_min, "stiffness_output_max": r.stiffness_max,
-                       "motor": r.motor},
+                       "motor": r.motor, "yield_min": r.yield_min, "yield_samples": r.yield_samples},
             "units": {"diameter_max": "m", "length_max": "m", "stiffness_output_min": "N*m/rad",
                       "stiffness_output_max": "N*m/rad"},
             "fixed": r.fixed}
@@ -744,7 +777,7 @@ def _plot(result: Result, path: Path) -> None:
 
 
 def summary(result: Result) -> dict:
-    """The --json payload: found, spec, objective, derived, binding."""
+    """The --json payload: found, spec, objective, derived, binding, yield."""
     c, ev = result.chosen, result.evaluation
     derived = {}
     if ev is not None:
@@ -756,7 +789,8 @@ def summary(result: Result) -> dict:
     objective = {k: c.figures[k] for k in OBJECTIVES} if c else {}
     if c:
         objective["name"] = result.request.objective
-    return {"found": result.found, "objective": objective, "derived": derived, "binding": result.binding}
+    return {"found": result.found, "objective": objective, "derived": derived, "binding": result.binding,
+            "yield": yield_record(result)}
 
 
 def init_spec(requirements: Path | None, seed: int = 0, progress=lambda s: None) -> tuple[str, bool]:

@@ -148,8 +148,8 @@ def estimate_yield(spec: Spec, tolerances: ToleranceSet | None = None, samples: 
 
 def z_for(floor: float) -> float:
     """Standard deviations the search keeps each check from its bound for a yield floor: with up to
-    ``CHECKS_AT_BOUND`` independent checks at that distance the floor still holds (Phi(z)^8 = floor); 0 for
-    no floor.
+    ``CHECKS_AT_BOUND`` checks at that distance the floor still holds whatever their correlation (Bonferroni:
+    8 (1 - Phi(z)) = 1 - floor); 0 for no floor.
 
     >>> round(z_for(0.95), 2), round(z_for(0.99), 2), z_for(0.0)
     (2.5, 3.02, 0.0)
