@@ -10,6 +10,10 @@
 4. The search's own rate: designs (train, face width, spring element, motor) combined per second with
    every coupled check, after the per-factor batched checks.
 5. `sea design` on the wrist requirements, whole process, the final assembly check included.
+6. With ``--yields [--before TREE]``: `sea design` (whole process) on each requirements file of
+   specs/requirements/ that has a design, then `sea study --samples 5000 --seed 3` on the spec it wrote: the
+   yield of what `sea design` returns. ``--before TREE`` runs the same with another source tree (e.g.
+   ``git archive b6c6806 | tar -x -C /tmp/old``; copy the requirements files in) for a before / after.
 """
 
 from __future__ import annotations
@@ -61,7 +65,47 @@ def _per_cpu(D, extrema: bool) -> str:
     return f"{len(D['gearbox.module']) / (time.process_time() - t):,.0f} designs per CPU second"
 
 
+YIELD_FILES = ("he2026_wrist.toml", "shoulder.toml", "finger.toml", "elbow.toml")
+
+
+def _run(tree: Path, args: list[str]):
+    t0, c0 = time.perf_counter(), _child_cpu()
+    proc = subprocess.run([sys.executable, "-m", "sea_design.cli", *args], capture_output=True, text=True,
+                          cwd=tree, env={"PYTHONPATH": str(tree), "PATH": "", "HOME": "/tmp"})
+    return proc, time.perf_counter() - t0, _child_cpu() - c0
+
+
+def _child_cpu() -> float:
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def yields(tree: Path, label: str) -> None:
+    """sea design then sea study on what it wrote, for each requirements file: time and yield."""
+    import json
+
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in YIELD_FILES:
+            req = ROOT / "specs" / "requirements" / name
+            design, wall, cpu = _run(tree, ["design", str(req), "--out", f"{tmp}/{name}"])
+            if design.returncode != 0:
+                print(f"{label} {name}: sea design exit {design.returncode} ({wall:.1f} s)")
+                continue
+            study, _, _ = _run(tree, ["study", f"{tmp}/{name}/spec.toml", "--samples", "5000", "--seed", "3",
+                                      "--out", f"{tmp}/{name}-study", "--json"])
+            s = json.loads(study.stdout)
+            print(f"{label} {name}: sea design {wall:.1f} s wall ({cpu:.1f} s CPU), yield {s['yield']:.3f} "
+                  f"[{s['yield_ci'][0]:.3f}, {s['yield_ci'][1]:.3f}]; failing checks: {', '.join(s['drivers']) or 'none'}")
+
+
 def main() -> None:
+    if "--yields" in sys.argv:
+        if "--before" in sys.argv:
+            yields(Path(sys.argv[sys.argv.index("--before") + 1]).resolve(), "before")
+        yields(ROOT, "after")
+        return
     quick = "--quick" in sys.argv
     spec = load_spec(reference_spec_path())
     rng = np.random.default_rng(0)

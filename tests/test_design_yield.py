@@ -157,3 +157,31 @@ def test_yield_fields_default_and_parse():
     assert (r.yield_min, r.yield_samples) == (0.95, 1000)
     r = request_from_dict({**base, "design": {**base["design"], "yield_min": 0.9, "yield_samples": 300}})
     assert (r.yield_min, r.yield_samples) == (0.9, 300)
+
+
+def test_spring_spread_z_agrees_with_the_study_engine():
+    # The spring the bare search chose for the shoulder (d 0.8, D 4.75, n 7.5, L0 14.8 mm, seat offset 5.92 mm):
+    # 3 % inside EN 13906-1's buckling deflection, so the coil diameter's spread (0.0667 mm sigma) makes about one
+    # build in five buckle. The search's linearised z (central differences at +/- 1 sigma) must predict that share.
+    from scipy.stats import norm
+
+    from sea_design.calc import batch
+    from sea_design.design import search
+    from sea_design.spec.tolerances import spec_variant
+
+    spec = spec_variant(load_spec(reference_spec_path()), {
+        "spring_element.rate": 4331.5, "spring_element.wire_diameter": 0.8e-3, "spring_element.mean_diameter": 4.75e-3,
+        "spring_element.active_coils": 7.5, "spring_element.total_coils": 9.5, "spring_element.free_length": 14.8e-3,
+        "spring_element.slider_seat_offset": 5.92e-3})
+    D = {k: v for k, v in batch.arrays_from_spec(spec, 1).items() if k.startswith("spring_element.")}
+    D["gearbox.safety_factor"] = batch.arrays_from_spec(spec, 1)["gearbox.safety_factor"]
+    spread = tolerance_yield.spread_from(load_tolerances(), 0.95)
+    z, sigma_tau, worst = search.spring_spread(D, spread)
+    assert worst[0] == "spring.buckling"
+    run = run_study(make_problem(spec, load_tolerances(), STUDY_SAMPLES, STUDY_SEED), progress=False)
+    share = 1 - run.ok[:, run.problem.layout[0].index("spring.buckling")].mean()
+    assert 0.1 < share < 0.35  # the case is the one the brief describes, not a corner
+    assert norm.sf(z[0]) == pytest.approx(share, abs=0.04), (z[0], share)
+    # The spring torque's spread is the rate's (3.333 % sigma, DIN 2095 grade 2 taken as +/-10 % at 3 sigma) and
+    # a little of the seat radius's.
+    assert 0.0333 < sigma_tau[0] < 0.040

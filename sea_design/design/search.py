@@ -29,6 +29,7 @@ class Spread:
 
     z: float = 0.0
     widths: dict = field(default_factory=dict)  # path -> callable(nominal) -> sigma [SI]
+    exclude: tuple = ()  # checks the yield leaves out (the tolerance file's [study] exclude)
 
     def sigma(self, path: str, nominal=0.0):
         fn = self.widths.get(path)
@@ -417,6 +418,8 @@ def spring_spread(D: dict, spread: Spread, inner: float | None = None):
         b.check("layout.spring_inner", b.derived["spring.centerline_min"] - od / 2, inner)
     z, worst = np.full(n, np.inf), np.full(n, "", dtype=object)
     for key, c in b.checks.items():
+        if key in spread.exclude:
+            continue
         gap = (c.value - c.bound if c.kind == ">=" else c.bound - c.value).reshape(rows, n)
         applies = ~(c.ok[:n] & (gap[0] < 0))  # a check passed for a design it does not apply to
         with np.errstate(invalid="ignore", divide="ignore"):

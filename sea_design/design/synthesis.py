@@ -370,7 +370,7 @@ _WRITE = {
     "gearbox.profile_shift_sun": (lambda v: round(v, 4), "chosen by the search: no-undercut limit rounded up to 0.05 (+ steps of 0.1)"),
     "gearbox.profile_shift_planet": (lambda v: round(v, 4), "chosen by the search: no-undercut limit rounded up to 0.05 (+ steps of 0.1)"),
     "gearbox.profile_shift_ring": (lambda v: round(v, 4), "chosen by the search: x_s + 2 x_p (same working centre distance)"),
-    "gearbox.face_width": (_mm, "chosen by the search: narrowest whole mm with root stress <= limit / safety and b >= 6 m"),
+    "gearbox.face_width": (_mm, "chosen by the search: narrowest whole mm with root stress <= limit / safety and b >= 6 m, each z sigma of the build spread inside (z: see the header)"),
     "spring_element.wire_diameter": (_mm, "chosen by the search from stock EN 10270-3 wire sizes"),
     "spring_element.mean_diameter": (_mm, "chosen by the search (0.25 mm steps, index D/d 4 to 16)"),
     "spring_element.active_coils": (lambda v: round(v, 3), "chosen by the search (half-coil steps)"),
@@ -381,8 +381,8 @@ _WRITE = {
     "spring_element.rate": (lambda v: f"{v / 1e3:.6g} N/mm", "EN 13906-1 G d^4 / (8 D^3 n) of the chosen spring (order it to this rate)"),
     "spring_element.tensile_strength": (lambda v: f"{v / 1e6:.6g} MPa", "1.4401 wire at this diameter (reconstructed: replace with EN 10270-3's table value)"),
     "envelope.diameter": (_mm, "geometry rule: max(motor diameter, gearbox housing + 2 x (clearance + 4.75 mm wall)), whole mm"),
-    "envelope.gearbox_length": (_mm, "layout rule (calc/layout.py): max(4 clearances + 2 carrier plates + face width + 2 f wall, motor shaft end at the carrier plate), 0.5 mm steps"),
-    "envelope.spring_element_length": (_mm, "layout rule (calc/layout.py): max(spring height, encoder stack, bearing sleeve), 0.5 mm steps"),
+    "envelope.gearbox_length": (_mm, "layout rule (calc/layout.py): max(4 clearances + 2 carrier plates + face width + 2 f wall, motor shaft end at the carrier plate) + z sigma of the printed lengths, 0.5 mm steps"),
+    "envelope.spring_element_length": (_mm, "layout rule (calc/layout.py): max(spring height, encoder stack, bearing sleeve) + z sigma of the printed length and coil, 0.5 mm steps"),
 }
 
 
@@ -540,6 +540,8 @@ def synthesise(request: Request, seed: int = 0, progress: Callable[[str], None] 
 
 #: Checks a spring element alone decides (its own and its layout's): limited by one, the spring is not tried again.
 SPRING_OWN = ("spring.", "layout.spring_", "layout.slider_", "layout.encoder_room")
+#: Checks that, failed by the nominal design, rule its gear train out (as verify() does).
+TRAIN_OWN = ("gearbox.", *search.TRAIN_RADIAL)
 #: Candidates whose yield is estimated at most, and those reaching the floor that are enough to go on with.
 MAX_YIELD_CANDIDATES, ENOUGH_ROBUST = 40, 4
 
@@ -553,11 +555,11 @@ def rank_by_yield(request: Request, kept: list[Candidate], ratio_range, toleranc
     MAX_YIELD_CANDIDATES were tried; a spring whose yield is limited by its own checks is not tried again
     with another train or motor. Every candidate sees the same random numbers (the seed).
     """
-    robust, log, thin_springs, tried = [], [], set(), 0
+    robust, log, thin_springs, thin_trains, tried = [], [], set(), set(), 0
     for cand in kept:
         if tried >= MAX_YIELD_CANDIDATES or len(robust) >= ENOUGH_ROBUST:
             break
-        if cand.var["_spring"] in thin_springs:
+        if cand.var["_spring"] in thin_springs or cand.var["_train"] in thin_trains:
             continue
         data, _ = build_spec_dict(request, cand, ratio_range)
         try:
@@ -575,6 +577,8 @@ def rank_by_yield(request: Request, kept: list[Candidate], ratio_range, toleranc
             entry["passed_over"] = est.reason(request.yield_min)
             if est.limiting and est.limiting[0][0].startswith(SPRING_OWN):
                 thin_springs.add(cand.var["_spring"])
+            elif est.limiting and est.limiting[0][0].startswith(TRAIN_OWN) and est.limiting[0][2] < 0:
+                thin_trains.add(cand.var["_train"])  # the train fails a gear or radial check as designed
         log.append(entry)
         progress(f"yield #{cand.rank}: {est.value:.3f} [{est.ci[0]:.3f}, {est.ci[1]:.3f}] of {est.samples} samples"
                  + ("" if met else f": passed over ({entry['passed_over']})"))
@@ -663,6 +667,10 @@ def header(result: Result) -> list[str]:
                   f"(estimate), k_s {f['stiffness']:.2f} N*m/rad, N_i^o {f['ratio']:.4f}.",
                   f"Passed `sea check` and `sea check --cad` when written ({result.stats.get('verified')} "
                   "candidate(s) verified)."]
+        z = result.stats.get("spread_z", 0.0)
+        lines.append(f"The search kept every check z = {z:.2f} standard deviations of the default tolerances "
+                     "(sea_design/spec/tolerances.toml) inside its bound" if z else
+                     "The search kept no allowance for the build spread (yield_min = 0, or nothing fits with one).")
         est = c.yield_estimate
         if est is not None:
             lines.append(f"Tolerance yield (default tolerances, {est.samples} samples, seed {est.seed}): {est.value:.3f}, "

@@ -186,4 +186,4 @@ def spread_from(tolerances: ToleranceSet | None, floor: float):
     from sea_design.design.search import Spread
 
     ts = tolerances or load_tolerances()
-    return Spread(z_for(floor), {t.path: _sigma_fn(t) for t in ts.active(simulate=False)})
+    return Spread(z_for(floor), {t.path: _sigma_fn(t) for t in ts.active(simulate=False)}, tuple(ts.exclude))
