@@ -101,12 +101,14 @@ def test_floor_nobody_meets_exits_1_naming_the_best_yield(tmp_path):
     # 64.5 mm is the shortest stack the bare search builds for the wrist: no room for the printed lengths'
     # spread, so the spread search finds nothing, the bare one designs on the bounds, and none reaches 0.95.
     out = tmp_path / "out"
-    res = runner.invoke(app, ["design", str(_tight_wrist(tmp_path)), "--out", str(out), "--json"])
+    p = _tight_wrist(tmp_path)
+    p.write_text(p.read_text().replace("[design]", "[design]\nyield_samples = 200"))  # 40 estimates: keep them quick
+    res = runner.invoke(app, ["design", str(p), "--out", str(out), "--json"])
     assert res.exit_code == 1, res.output
     payload = json.loads(res.stdout)
     assert payload["found"] is False and payload["spec"] is None
     row = next(b for b in payload["binding"] if b["check"] == "design.yield_min")
-    assert row["needed"] == 0.95 and row["ci"][0] < 0.95 and 0.0 <= row["value"] <= 1.0
+    assert row["needed"] == 0.95 and row["ci"][0] < 0.95 and 0.0 <= row["value"] <= 1.0 and row["samples"] == 200
     assert "best of" in row["text"] and f"yield {row['value']:.3f}" in row["text"]
     assert not (out / "spec.toml").exists()
     saved = json.loads((out / "candidates.json").read_text())
