@@ -70,14 +70,17 @@ def test_elbow_design_yield_meets_the_floor():
 
 
 def test_yield_estimate_matches_the_study_engine_on_the_reference():
-    # The reference spec sits on layout.gearbox_length (18 mm needed, 18 mm given) and gives about 0.42 under the
-    # printed-length tolerances: two implementations of the draw and the pass rule must agree on it.
+    # The reference spec has 0.1 mm over its encoder stack (layout.spring_element_length, 12 mm given, 11.9 mm
+    # needed) and gives about 0.84 under the printed-length tolerances (P(fail) = Phi(-0.1 / 0.1) = 0.16; the
+    # gearbox stack, 18 mm on 18 mm, keeps its 1 mm of designed axial play as an allowance): the design's
+    # estimate and the study engine must agree on it.
     spec = load_spec(reference_spec_path())
     est = tolerance_yield.estimate_yield(spec, samples=2000, seed=5)
     value, (lo, hi) = _study_yield(spec)
     assert est.ci[0] <= hi and lo <= est.ci[1], (est.value, est.ci, value, (lo, hi))
-    assert est.limiting[0][0] == "layout.gearbox_length" and est.limiting[0][2] == pytest.approx(0.0, abs=1e-9)
-    assert "layout.gearbox_length fails in" in est.reason(0.95) and est.reason(0.95).startswith("yield 0.")
+    assert est.limiting[0][0] == "layout.spring_element_length"
+    assert est.limiting[0][2] == pytest.approx(0.1 / 11.9, rel=1e-6)
+    assert "layout.spring_element_length fails in" in est.reason(0.95) and est.reason(0.95).startswith("yield 0.")
 
 
 def test_z_from_the_floor():

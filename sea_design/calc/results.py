@@ -10,6 +10,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from sea_design.calc.spring_element import ElementCurve
 from sea_design.spec.model import Spec
 from sea_design.spec.units import convert
@@ -180,6 +182,22 @@ class Builder:
     def skip(self, key: str, what: str, reason: str, unit: str = "1", display: str = "") -> None:
         """Record a check that could not be computed, with the reason."""
         self.checks.append(not_evaluated(key, what, reason, unit, display))
+
+
+def allowances(checks) -> tuple[tuple[str, float], ...]:
+    """(id, allowance) of the checks that have designed play a build may use up (:attr:`Check.allowance`)."""
+    return tuple((c.id, c.allowance) for c in checks if c.allowance > 0)
+
+
+def build_verdict(value, bound, kind: str, allowance: float):
+    """A check over sampled builds (arrays): its bound moved by the allowance, and the verdict against it.
+
+    ``value >= bound - allowance`` (``kind='>='``) or ``value <= bound + allowance``; NaN fails.
+    """
+    value, bound = np.asarray(value, dtype=float), np.asarray(bound, dtype=float)
+    moved = bound - allowance if kind == ">=" else bound + allowance
+    with np.errstate(invalid="ignore"):
+        return moved, (value >= moved) if kind == ">=" else (value <= moved)
 
 
 def not_evaluated(key: str, what: str, reason: str, unit: str = "1", display: str = "") -> Check:

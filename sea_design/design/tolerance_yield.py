@@ -16,17 +16,23 @@ import numpy as np
 from scipy.stats import norm
 
 from sea_design.calc import batch
+from sea_design.calc.checks import evaluate
+from sea_design.calc.results import allowances, build_verdict
+from sea_design.calc.statistics import wilson_interval
 from sea_design.spec.errors import SpecError
 from sea_design.spec.model import Spec
-from sea_design.spec.tolerances import ToleranceSet, load_tolerances, nominal_value, validate_rows
+from sea_design.spec.tolerances import (
+    ToleranceSet,
+    load_tolerances,
+    nominal_value,
+    validate_rows,
+)
 
 #: Default yield floor of `sea design`: see README (Design synthesis, "Tolerance yield").
 YIELD_MIN = 0.95
 #: Default Monte Carlo samples per candidate (about 0.1 s each through the batch; at a true yield of 0.99 the
 #: Wilson lower limit of 1,000 samples clears 0.95 with room).
 YIELD_SAMPLES = 1000
-#: Two-sided confidence of the yield interval (as `sea study`).
-CONFIDENCE = 0.95
 #: Checks named as limiting a candidate's yield.
 LIMITING = 3
 
@@ -65,22 +71,6 @@ class YieldEstimate:
                 "limiting": [{"check": c, "failing": s, "margin_nominal": m} for c, s, m in self.limiting]}
 
 
-def wilson_interval(passed: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion (Wilson 1927), as study/stats.py's.
-
-    >>> [round(x, 4) for x in wilson_interval(0, 20)]
-    [0.0, 0.1611]
-    """
-    if n <= 0:
-        return (0.0, 1.0)
-    z = float(norm.ppf(0.5 + confidence / 2))
-    p = passed / n
-    denom = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return (float(max(0.0, centre - half)), float(min(1.0, centre + half)))
-
-
 def draw(spec: Spec, tolerances: ToleranceSet, n: int, seed: int) -> dict[str, np.ndarray]:
     """n sampled values of every active spec tolerance (no scenario entries), by field path [SI].
 
@@ -89,16 +79,7 @@ def draw(spec: Spec, tolerances: ToleranceSet, n: int, seed: int) -> dict[str, n
     (common random numbers: candidates differ by their design, not by their luck).
     """
     rng = np.random.default_rng(np.random.SeedSequence(seed))
-    out = {}
-    for t in tolerances.active(simulate=False):
-        nominal = nominal_value(t.path, spec)
-        if t.dist == "normal":
-            out[t.path] = nominal + t.scale(nominal) * rng.standard_normal(n)
-        elif t.dist == "uniform":
-            out[t.path] = nominal + t.scale(nominal) * rng.uniform(-1.0, 1.0, n)
-        else:
-            out[t.path] = np.asarray(t.values, dtype=float)[rng.integers(0, len(t.values), n)]
-    return out
+    return {t.path: t.draw(nominal_value(t.path, spec), rng, n) for t in tolerances.active(simulate=False)}
 
 
 def estimate_yield(spec: Spec, tolerances: ToleranceSet | None = None, samples: int = YIELD_SAMPLES,
@@ -133,11 +114,13 @@ def estimate_yield(spec: Spec, tolerances: ToleranceSet | None = None, samples: 
     valid, _ = validate_rows(spec, sampled) if sampled else (np.ones(samples, bool), {})
     res = batch.evaluate_batch(arrays)
     counted = {k: c for k, c in res.checks.items() if k not in ts.exclude}
+    play = dict(allowances(evaluate(spec).checks))  # designed play a build may use up, as `sea study` counts
     ok = valid.copy()
     fails = {}
     for k, c in counted.items():
-        ok &= c.ok[1:]
-        share = float(np.mean(~c.ok[1:] & valid))
+        built = build_verdict(c.value[1:], c.bound[1:], c.kind, play[k])[1] if k in play else c.ok[1:]
+        ok &= built
+        share = float(np.mean(~built & valid))
         if share > 0:
             fails[k] = (share, float(c.margin[0]))
     passed = int(ok.sum())

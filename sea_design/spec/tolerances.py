@@ -45,6 +45,12 @@ class Tolerance(BaseModel):
     source: str = ""
     assumption: bool = False
 
+    def draw(self, nominal: float, rng: np.random.Generator, n: int) -> np.ndarray:
+        """n sampled values around ``nominal`` [SI]: nominal + width x N(0, 1) (normal), nominal + width x
+        U(-1, 1) (uniform), or one of ``values`` (choice), from ``rng``."""
+        return draw_values(self.dist, nominal, self.scale(nominal) if self.dist != "choice" else 0.0, self.values,
+                           rng, n)
+
     def scale(self, nominal: float) -> float:
         """The width (sigma or half-width) in SI units for this nominal value."""
         if self.above is not None and abs(nominal) > self.above:
@@ -70,6 +76,16 @@ class ToleranceSet(BaseModel):
 
 
 # ----------------------------------------------------------------------------- field paths
+
+
+def draw_values(dist: str, nominal: float, scale: float, values, rng: np.random.Generator, n: int) -> np.ndarray:
+    """n sampled values of one toleranced input [SI]; the one place the distributions are drawn (a study's
+    chunks and `sea design`'s yield estimate), so the same seed gives the same numbers in both."""
+    if dist == "normal":
+        return nominal + scale * rng.standard_normal(n)
+    if dist == "uniform":
+        return nominal + scale * rng.uniform(-1.0, 1.0, n)
+    return np.asarray(values, dtype=float)[rng.integers(0, len(values), n)]
 
 
 def field_target(path: str):

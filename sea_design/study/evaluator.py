@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sea_design.calc.checks import evaluate
+from sea_design.calc.results import build_verdict
 from sea_design.spec.errors import SpecError
 from sea_design.spec.model import Spec
 from sea_design.spec.tolerances import spec_variant, validate_rows
@@ -48,23 +49,14 @@ def nominal_layout(spec: Spec) -> tuple[list[str], list[str], list[str]]:
     return [c.id for c in ev.checks], [c.kind for c in ev.checks], list(ev.derived)
 
 
-def nominal_allowances(spec: Spec) -> tuple[tuple[str, float], ...]:
-    """(check id, allowance) of the nominal spec's checks that have designed play a build may use up
-    (:attr:`sea_design.calc.results.Check.allowance`): a study's yield holds each to its bound less that."""
-    return tuple((c.id, c.allowance) for c in evaluate(spec).checks if c.allowance > 0)
-
-
-def with_allowances(res: BatchResult, allowances) -> BatchResult:
-    """The batch with each allowed check's bound moved by its allowance (SI) and its verdict taken again."""
-    for cid, allowance in allowances:
-        if cid not in res.check_ids:
-            continue
-        j = res.check_ids.index(cid)
-        ge = res.kinds[j] == ">="
-        res.bound[:, j] = res.bound[:, j] - allowance if ge else res.bound[:, j] + allowance
-        v, b = res.value[:, j], res.bound[:, j]
-        with np.errstate(invalid="ignore"):
-            res.ok[:, j] = res.valid & ((v >= b) if ge else (v <= b))
+def with_allowances(res: BatchResult, allowed) -> BatchResult:
+    """The batch with each (check id, allowance) check's bound moved and its verdict taken again
+    (:func:`sea_design.calc.results.build_verdict`): what a tolerance study counts."""
+    for cid, allowance in allowed:
+        if cid in res.check_ids:
+            j = res.check_ids.index(cid)
+            res.bound[:, j], ok = build_verdict(res.value[:, j], res.bound[:, j], res.kinds[j], allowance)
+            res.ok[:, j] = res.valid & ok
     return res
 
 

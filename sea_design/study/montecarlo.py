@@ -14,11 +14,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sea_design.calc.checks import evaluate
+from sea_design.calc.results import allowances
 from sea_design.spec.errors import SpecError
 from sea_design.spec.model import Spec
 from sea_design.spec.scenario import Scenario
-from sea_design.spec.tolerances import ToleranceSet, nominal_value
-from sea_design.study.evaluator import VALID_ID, evaluate_batch, nominal_allowances, nominal_layout, with_allowances
+from sea_design.spec.tolerances import ToleranceSet, draw_values, nominal_value
+from sea_design.study.evaluator import (
+    VALID_ID,
+    evaluate_batch,
+    nominal_layout,
+    with_allowances,
+)
 
 #: Designs per chunk: the unit of work and of seeding. It follows the number of samples, never the
 #: number of workers: about 64 chunks, between CHUNK_MIN and CHUNK_MAX designs each.
@@ -48,11 +55,7 @@ class Input:
     assumption: bool = False
 
     def draw(self, rng: np.random.Generator, m: int) -> np.ndarray:
-        if self.dist == "normal":
-            return self.nominal + self.scale * rng.standard_normal(m)
-        if self.dist == "uniform":
-            return self.nominal + self.scale * rng.uniform(-1.0, 1.0, m)
-        return np.asarray(self.values, dtype=float)[rng.integers(0, len(self.values), m)]
+        return draw_values(self.dist, self.nominal, self.scale, self.values, rng, m)
 
 
 @dataclass(frozen=True)
@@ -97,7 +100,7 @@ def make_problem(spec: Spec, tolerances: ToleranceSet, samples: int, seed: int =
                             t.source, t.assumption))
     return StudyProblem(spec, tuple(inputs), int(samples), int(seed), tuple(nominal_layout(spec)), scenario,
                         int(chunk or chunk_size(samples)), engine, tuple(tolerances.exclude), tuple(skipped),
-                        nominal_allowances(spec))
+                        allowances(evaluate(spec).checks))
 
 
 def draw_chunk(problem: StudyProblem, index: int) -> dict[str, np.ndarray]:
