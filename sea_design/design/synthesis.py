@@ -408,7 +408,9 @@ def build_spec_dict(request: Request, cand: Candidate, ratio_range) -> tuple[dic
         data[section][name] = fmt(cand.var[key])
         prov[key] = why
     lo, hi = ratio_range
-    data["gearbox"]["ratio_min"], data["gearbox"]["ratio_max"] = round(lo, 6), round(hi, 6)
+    # rounded outward: a design at either end of the covered range must not fail its own written bound
+    data["gearbox"]["ratio_min"] = math.floor(lo * 1e6) / 1e6
+    data["gearbox"]["ratio_max"] = math.ceil(hi * 1e6) / 1e6
     prov["gearbox.ratio_min"] = prov["gearbox.ratio_max"] = "the ratio range the search covered (no designer limit given)"
     data["spring_element"]["preload"] = "0 mm"
     prov["spring_element.preload"] = "captured springs need no preload (template layout)"
