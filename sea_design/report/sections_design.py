@@ -89,16 +89,29 @@ def _why(d: Design, chosen: dict, runners: list[dict]) -> str:
     text = (f"Objective: {objective.replace('_', ' ')}. The chosen design is rank {chosen['rank']} of "
             f"{stats.get('designs_feasible_kept', '?')} feasible designs kept (of {stats.get('designs_combined', '?')} "
             "combined): designs are ranked by the objective (to 4 significant digits), then by their smallest soft "
-            "margin, and the first in that order that passes `sea check --cad` is chosen "
-            f"({stats.get('verified', '?')} verified).")
+            "margin")
+    y = rec.get("yield") or {}
+    if y:
+        est = y.get("chosen") or {}
+        text += (f"; the search holds each check {y.get('spread_z', 0):.2f} sigma of the build spread inside its bound, "
+                 f"the tolerance yield of the best is estimated in that order ({y.get('samples', '?')} samples of the "
+                 f"default tolerances) and a design must show {y.get('floor', 0):g} ({y.get('criterion', '')}) "
+                 f"before `sea check --cad` verifies it ({stats.get('verified', '?')} verified).")
+        if est:
+            lim = ", ".join(f"{x['check']} fails in {x['failing']:.1%}" for x in est.get("limiting", [])) or "none"
+            text += (f" Its estimated yield: {est['value']:.3f} (95 % interval {est['ci'][0]:.3f} to "
+                     f"{est['ci'][1]:.3f}); the checks failing most: {lim}.")
+        over = [f"#{e['rank']}: {e['reason']}" for e in y.get("passed_over", []) if "reason" in e]
+        if over:
+            text += f" Passed over for their yield: {'; '.join(over[:3])}" + (
+                f" and {len(over) - 3} more." if len(over) > 3 else ".")
+    else:  # written before sea design estimated yields
+        text += (", and the first in that order that passes `sea check --cad` is chosen "
+                 f"({stats.get('verified', '?')} verified).")
     failed = [f"#{e['rank']} ({', '.join(e['failed'][:3])})" for e in stats.get("verify_log", [])]
     if failed:
         more = f" and {len(failed) - 4} more" if len(failed) > 4 else ""
         text += f" Ranked above it but failing the full check: {'; '.join(failed[:4])}{more}."
-    skipped = chosen["rank"] - len(failed)
-    if skipped > 0:
-        text += (f" The other {skipped} ranked above it share a gear train or spring element with a design that "
-                 "failed it, so were not verified.")
     key, label, f, unit = next(r for r in OBJECTIVE_ROWS if r[0] == f"objective.{objective}")
     for r in runners:
         a, b = chosen[key] * f, r[key] * f
