@@ -69,6 +69,7 @@ def atomic_folder(target: Path, last: tuple[str, ...] = ("manifest.json",)):
     remove_stale(target)
     tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.sea-tmp.{os.getpid()}.", dir=target.parent))
     try:
+        tmp.chmod(0o777 & ~_umask())  # mkdtemp makes 0700; the output gets a plain mkdir's mode
         yield tmp
         (tmp / MARKER).write_text("written by sea-design: the next run into this folder replaces it as a whole\n")
         _checkpoint("written")
@@ -76,6 +77,13 @@ def atomic_folder(target: Path, last: tuple[str, ...] = ("manifest.json",)):
         _checkpoint("swapped")
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _umask() -> int:
+    """The process's file mode creation mask (read by setting it, then put back at once)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def _swap_in(tmp: Path, target: Path) -> None:

@@ -163,3 +163,19 @@ def test_a_link_to_a_folder_is_written_through(tmp_path):
     with atomic_folder(link) as tmp:
         (tmp / "manifest.json").write_text("1")
     assert link.is_symlink() and (real / "manifest.json").read_text() == "1"
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o077, 0o002])
+def test_an_output_folder_has_the_mode_a_plain_mkdir_gives(tmp_path, umask):
+    """mkdtemp makes 0700; the swapped-in folder must be readable as a mkdir'd one is (walkthrough finding 6)."""
+    old = os.umask(umask)
+    try:
+        (tmp_path / "plain").mkdir()
+        with atomic_folder(tmp_path / "out") as tmp:
+            (tmp / "manifest.json").write_text("{}")
+        with atomic_folder(tmp_path / "out") as tmp:  # again, over the old set (the exchange path)
+            (tmp / "manifest.json").write_text("{}")
+    finally:
+        os.umask(old)
+    mode = (tmp_path / "out").stat().st_mode & 0o777
+    assert mode == (tmp_path / "plain").stat().st_mode & 0o777 == 0o777 & ~umask
