@@ -520,17 +520,42 @@ def design(
     raise typer.Exit(code=0 if result.found else 1)
 
 
+#: The first line of every spec `sea init` writes (the template's, or `sea design`'s synthesised one).
+_SEA_SPEC_FIRST_LINES = ("# Template written by `sea init`", "synthesised by `sea design` from")
+
+
+def _check_out_file(out: Path, force: bool) -> None:
+    """`sea init --out FILE`: exit 2 before any work for a folder, a dangling link, or a file sea did not write."""
+    if out.is_symlink() and not out.exists():
+        _fail_input(f"--out {out}: a symbolic link to {os.readlink(out)}, which does not exist")
+    if out.is_dir():
+        _fail_input(f"--out {out}: a folder; give the spec file to write, e.g. {out / 'spec.toml'}")
+    if not out.exists() or force:
+        return
+    try:
+        with out.open(encoding="utf-8", errors="replace") as f:
+            first = f.readline()
+    except OSError as err:
+        _fail_input(f"--out {out}: cannot read it ({err.strerror})")
+    if not any(mark in first for mark in _SEA_SPEC_FIRST_LINES):
+        _fail_input(f"--out {out}: exists and sea did not write it; give a new file name, "
+                    "or add --force to replace it")
+
+
 @app.command(cls=_Command)
 def init(
     requirements: Optional[Path] = typer.Argument(None, metavar="REQUIREMENTS", help="Requirements file; without it a commented template.",
                                                   show_default=False),
-    out: Path = typer.Option(..., "--out", "-o", metavar="FILE", help="The spec file to write."),
+    out: Path = typer.Option(..., "--out", "-o", metavar="FILE", help="The spec file to write (an existing file "
+                             "only if sea init or sea design wrote it, or with --force)."),
     seed: int = typer.Option(0, "--seed", help="As for sea design."),
+    force: bool = typer.Option(False, "--force", help="Replace an existing file that sea did not write."),
 ) -> None:
     """Write a starting spec: the synthesised one for REQUIREMENTS, or a commented template."""
     from sea_design.design.synthesis import init_spec
     from sea_design.spec import SpecError
 
+    _check_out_file(out, force)
     try:
         text, found = init_spec(requirements, seed=seed, progress=lambda line: typer.echo(f"sea init: {line}", err=True))
     except SpecError as err:

@@ -404,3 +404,30 @@ def test_a_reference_of_the_wrong_dimension_names_the_file(write_spec):
     path = write_spec(('value = "24.14 mm"', 'value = "24.14 N*m"'))
     _assert_input_error(run("check", path, "--json"), f"{path}: reference spring.centerline_min: value: expected a "
                         "figure in m, got '24.14 N*m' (a torque)")
+
+
+def test_init_does_not_replace_a_file_sea_did_not_write(tmp_path):
+    """Walkthrough finding 5: `sea init --out FILE` replaced the user's notes; now exit 2, --force to replace."""
+    notes = tmp_path / "notes.toml"
+    notes.write_text("my notes\n")
+    res = runner.invoke(app, ["init", "--out", str(notes)])
+    assert res.exit_code == 2 and res.stdout == ""
+    assert res.stderr.startswith("error: --out ") and "sea did not write it" in res.stderr and "--force" in res.stderr
+    assert notes.read_text() == "my notes\n" and sorted(p.name for p in tmp_path.iterdir()) == ["notes.toml"]
+    res = runner.invoke(app, ["init", "--out", str(notes), "--force"])
+    assert res.exit_code == 0, res.output
+    template = notes.read_text()
+    assert template.startswith("# Template written by `sea init`")
+    notes.write_text(template.replace('name = "he2026-wrist"', 'name = "mine"'))
+    res = runner.invoke(app, ["init", "--out", str(notes)])  # a file sea init wrote: replaced without --force
+    assert res.exit_code == 0, res.output
+    assert notes.read_text() == template
+
+
+def test_init_refuses_a_folder_or_a_dangling_link(tmp_path):
+    (tmp_path / "dir").mkdir()
+    (tmp_path / "link.toml").symlink_to(tmp_path / "nowhere" / "x.toml")
+    for out, fragment in ((tmp_path / "dir", "a folder"), (tmp_path / "link.toml", "does not exist")):
+        res = runner.invoke(app, ["init", "--out", str(out), "--force"])
+        assert res.exit_code == 2 and fragment in res.stderr and "Traceback" not in res.stderr
+    assert list((tmp_path / "dir").iterdir()) == [] and not (tmp_path / "nowhere").exists()
