@@ -160,6 +160,22 @@ def _fail_input(message: str) -> None:
     raise typer.Exit(code=2)
 
 
+def _refuse_a_spec_as_requirements(path: Optional[Path]) -> None:
+    """`sea design` / `sea init` given a spec (a [gearbox], no [design]): exit 2 with a hint, before any work."""
+    from sea_design.spec import SpecError
+    from sea_design.spec.load import is_spec, read_toml
+
+    if path is None:
+        return
+    try:
+        data = read_toml(path, "requirements file")
+    except SpecError:
+        return  # read_request reports it
+    if is_spec(data):
+        _fail_input(f"{path}: this is a spec ([gearbox], no [design]), not a requirements file: check it with "
+                    "`sea check SPEC`; a requirements file has [requirements] and [design] (see specs/requirements/)")
+
+
 def _check_out(out: Optional[Path]) -> None:
     """A bad --out (a file, a dangling link, a folder that cannot be written) exits 2 before any work."""
     from sea_design.files import OutputError, check_output_folder
@@ -495,6 +511,7 @@ def design(
 ) -> None:
     """Synthesise a module from a joint's requirements: exit 0 found, 1 none feasible, 2 bad input."""
     _check_out(out)
+    _refuse_a_spec_as_requirements(requirements)
     from sea_design.design.synthesis import read_request, summary, synthesise, write_outputs
     from sea_design.spec import SpecError
 
@@ -556,6 +573,7 @@ def init(
     from sea_design.spec import SpecError
 
     _check_out_file(out, force)
+    _refuse_a_spec_as_requirements(requirements)
     try:
         text, found = init_spec(requirements, seed=seed, progress=lambda line: typer.echo(f"sea init: {line}", err=True))
     except SpecError as err:

@@ -431,3 +431,27 @@ def test_init_refuses_a_folder_or_a_dangling_link(tmp_path):
         res = runner.invoke(app, ["init", "--out", str(out), "--force"])
         assert res.exit_code == 2 and fragment in res.stderr and "Traceback" not in res.stderr
     assert list((tmp_path / "dir").iterdir()) == [] and not (tmp_path / "nowhere").exists()
+
+
+def test_a_requirements_file_given_as_a_spec_gets_a_hint(tmp_path):
+    """Walkthrough finding 10: `sea check REQUIREMENTS` gave nine 'missing section' errors and no hint."""
+    from pathlib import Path
+
+    req = Path(__file__).resolve().parents[1] / "specs" / "requirements" / "elbow.toml"
+    for args in (["check", str(req)], ["sweep", str(req), "--vary", "gearbox.planets=3..4:2",
+                                       "--out", str(tmp_path / "sw")]):
+        res = runner.invoke(app, args)
+        assert res.exit_code == 2 and res.stdout == ""
+        lines = res.stderr.splitlines()
+        assert len(lines) == 1 and "this is a requirements file" in lines[0] and "sea design" in lines[0], lines
+    assert not (tmp_path / "sw").exists()
+
+
+@pytest.mark.parametrize("command", ["design", "init"])
+def test_a_spec_given_as_requirements_gets_a_hint(tmp_path, reference_path, command):
+    out = tmp_path / ("d" if command == "design" else "spec.toml")
+    res = runner.invoke(app, [command, str(reference_path), "--out", str(out)])
+    assert res.exit_code == 2 and res.stdout == ""
+    lines = res.stderr.splitlines()
+    assert len(lines) == 1 and "this is a spec" in lines[0] and "sea check" in lines[0], lines
+    assert not out.exists()

@@ -232,7 +232,21 @@ def load_spec(path: str | Path | dict[str, Any]) -> Spec:
     if isinstance(path, dict):
         return spec_from_dict(path)
     data = read_toml(path, "spec")
+    if is_requirements(data):
+        raise SpecError(f"{path}: this is a requirements file ([design], no [gearbox]), not a spec: give it to "
+                        "`sea design REQUIREMENTS --out DIR` or `sea init REQUIREMENTS --out FILE`, "
+                        "which write a spec")
     return spec_from_dict(data, str(path))
+
+
+def is_requirements(data: dict[str, Any]) -> bool:
+    """A requirements file (`sea design`'s input) rather than a spec: a [design] table and no [gearbox]."""
+    return isinstance(data.get("design"), dict) and "gearbox" not in data
+
+
+def is_spec(data: dict[str, Any]) -> bool:
+    """A spec rather than a requirements file: a [gearbox] table and no [design]."""
+    return isinstance(data.get("gearbox"), dict) and "design" not in data
 
 
 def reference_spec_path() -> Path:
