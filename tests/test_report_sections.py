@@ -19,7 +19,8 @@ from sea_design.cli import app
 from sea_design.geometry import assembly, export, printing
 from sea_design.report import gather, sections_print
 from sea_design.report.browser import CHROMIUM, DRIVER, check_page, find
-from sea_design.spec import SpecError, reference_spec_path
+from sea_design.spec import SpecError, load_spec, reference_spec_path
+from sea_design.spec.load import spec_hash
 from sea_design.study.summary import KEY_FIGURES
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -153,6 +154,38 @@ def test_report_inputs_that_are_not_outputs_exit_2(designed, tmp_path):
     assert r.exit_code == 2 and "the study is of spec 'elbow-designed'" in r.stderr
 
 
+def test_a_study_of_the_same_name_but_other_values_is_refused(designed, tmp_path):
+    """Walkthrough finding 3: a study is matched by the hash of the spec's validated content, not by its name."""
+    design, study, _ = designed
+    spec = load_spec(design / "spec.toml")
+    assert json.loads((study / "summary.json").read_text())["spec_hash"] == spec_hash(spec)
+    text = (design / "spec.toml").read_text()
+    wire = spec.spring_element.wire_diameter
+    changed = tmp_path / "changed.toml"
+    changed.write_text(re.sub(r'(?m)^wire_diameter = "[^"]*"', f'wire_diameter = "{wire * 1e3 + 0.01:.4f} mm"', text))
+    other = spec_hash(load_spec(changed))
+    assert other != spec_hash(spec) and load_spec(changed).name == spec.name
+    r = CliRunner().invoke(app, ["report", str(changed), "--out", str(tmp_path / "r"), "--no-slice",
+                                 "--study", str(study)])
+    assert r.exit_code == 2 and r.stdout == "" and "Traceback" not in r.stderr
+    assert f"content {spec_hash(spec)}, but this spec's content is {other}" in r.stderr, r.stderr
+    assert not (tmp_path / "r").exists()
+    # The same values written another way (metres, not millimetres; no comments) are the same content.
+    same = tmp_path / "same.toml"
+    same.write_text(re.sub(r'(?m)^wire_diameter = "[^"]*".*$', f'wire_diameter = "{wire:.10g} m"', text))
+    assert same.read_text() != text and spec_hash(load_spec(same)) == spec_hash(spec)
+    # A study folder written before summary.json had the hash: matched by name, and said so.
+    old = tmp_path / "old-study"
+    shutil.copytree(study, old)
+    s = json.loads((old / "summary.json").read_text())
+    del s["spec_hash"]
+    (old / "summary.json").write_text(json.dumps(s))
+    d = gather.Design(design / "spec.toml", spec, None, None, False)
+    gather.attach_study(d, old)
+    assert d.study["yield"]["value"] == s["yield"]
+    assert len(d.notes) == 1 and "has no spec hash" in d.notes[0] and "by name ('elbow-designed') only" in d.notes[0]
+
+
 # --------------------------------------------------------------------------- slicing
 
 
@@ -184,6 +217,18 @@ def test_cad_folder_of_another_design_is_refused(built, tmp_path):
     gather.plan_print(built, "auto", folder)
     assert built.printing.source.startswith("not sliced:") and "without --slice" in built.printing.source
     manifest = json.loads((folder / "manifest.json").read_text())
+    assert manifest["spec_hash"] == spec_hash(built.spec) and built.notes == []
+    # Walkthrough finding 3: a manifest of the same name but other values is refused, naming both contents.
+    other = dict(manifest, spec_hash="sha256:0123456789abcdef")
+    (folder / "manifest.json").write_text(json.dumps(other))
+    with pytest.raises(SpecError, match=rf"content sha256:0123456789abcdef, but this spec's content is "
+                                        rf"{spec_hash(built.spec)} \(same name, other values\)"):
+        gather.plan_print(built, "auto", folder)
+    # A manifest written before the hash existed: matched by name, and the report says so.
+    (folder / "manifest.json").write_text(json.dumps({k: v for k, v in manifest.items() if k != "spec_hash"}))
+    gather.plan_print(built, "auto", folder)
+    assert len(built.notes) == 1 and "has no spec hash" in built.notes[0] and "by name" in built.notes[0]
+    built.notes.clear()
     manifest["print"]["plates"][0]["contents"]["planet"] += 1
     (folder / "manifest.json").write_text(json.dumps(manifest))
     with pytest.raises(SpecError, match="its print plates hold"):

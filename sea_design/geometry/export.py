@@ -289,6 +289,9 @@ def write(cad, folder: Path, checks=(), derived=None, evaluation=None, print_set
     manifest["checks"] = [c.to_dict() for c in checks]
     manifest["derived"] = {k: d.to_dict() for k, d in (derived or {}).items()}
     if evaluation is not None:
+        from sea_design.spec.load import spec_hash
+
+        manifest["spec_hash"] = spec_hash(evaluation.spec)  # `sea report --cad` checks it is this spec's
         manifest["mri"] = {k: v.to_dict() for k, v in evaluation.derived.items() if k.startswith("mri.")}
     dims = printing.gear_dimensions(cad, evaluation.spec) if evaluation is not None else {}
     with atomic_folder(Path(folder)) as tmp:

@@ -41,11 +41,13 @@ def build_sections(spec_path: Path, progress: Callable[[str], None] = lambda s: 
     d = gather.evaluate_spec(Path(spec_path), scenario)
     gather.attach_design(d, design_dir)
     gather.attach_study(d, study_dir)
+    _say_notes(d, progress)
     progress(f"[2/{STEPS}] assembly (parts, interference at {PHASES} phases, clearances) and the print set")
     gather.build_assembly(d)
     if cad_dir is None and slicing != "off" and d.cad is not None:
         progress(f"[2/{STEPS}] slicing the print plates with PrusaSlicer (--no-slice skips it)")
     gather.plan_print(d, slicing, cad_dir)
+    _say_notes(d, progress)
     progress(f"[3/{STEPS}] simulation: {' and '.join(gather.CONTROLLERS.values())} on scenario {d.scenario.name}")
     gather.run_simulations(d)
     out = [s.spec_inputs(d)]
@@ -70,6 +72,12 @@ def build_sections(spec_path: Path, progress: Callable[[str], None] = lambda s: 
     gather.linear_analysis(d)
     out.append(s.linear_analysis(d))
     return out, gather.report_data(d)
+
+
+def _say_notes(d, progress: Callable[[str], None]) -> None:
+    """Each note gathering left (a folder matched by name only) once on the progress stream."""
+    while d.notes:
+        progress(d.notes.pop(0))
 
 
 def print_pdf(html_path: Path, pdf_path: Path) -> None:

@@ -68,6 +68,7 @@ class Design:
     printing: PrintPlan | None = None  # the print set, its checks and the slicer's estimates
     design: dict | None = None  # candidates.json of the `sea design` folder the spec came from, else None
     study: dict | None = None  # study_summary of a `sea study` folder, else None
+    notes: list[str] = field(default_factory=list)  # said on the terminal (e.g. a folder matched by name only)
 
     @property
     def has_reference(self) -> bool:
@@ -142,8 +143,30 @@ def attach_study(d: Design, folder: Path | None) -> None:
     summary = study_summary(folder)
     if summary["spec"] and summary["spec"] != d.spec.name:
         raise SpecError(f"--study {folder}: the study is of spec {summary['spec']!r}, not {d.spec.name!r}")
+    note = same_content("--study", folder / "summary.json", summary.get("spec_hash"), d.spec,
+                        f"run `sea study {d.spec_path} --out {folder}` again")
+    if note:
+        d.notes.append(note)
     summary["folder"] = str(folder)
     d.study = summary
+
+
+def same_content(option: str, path: Path, recorded: str | None, spec, fix: str) -> str:
+    """Check a folder's recorded spec hash against this spec: SpecError naming both when they differ.
+
+    Returns a note when the folder has no hash (written before it was recorded; matched by name only), else ''.
+    """
+    from sea_design.spec import SpecError
+    from sea_design.spec.load import spec_hash
+
+    if recorded is None:
+        return (f"note: {option} {path.parent}: {path.name} has no spec hash (written by an older sea-design), "
+                f"so it is matched to this spec by name ({spec.name!r}) only")
+    mine = spec_hash(spec)
+    if recorded != mine:
+        raise SpecError(f"{option} {path.parent}: {path.name} was written for spec {spec.name!r} with content "
+                        f"{recorded}, but this spec's content is {mine} (same name, other values): {fix}")
+    return ""
 
 
 def build_assembly(d: Design) -> None:
@@ -177,7 +200,7 @@ def plan_print(d: Design, slicing: str = "auto", cad_dir: Path | None = None) ->
     ps = printing.plan(d.cad, d.spec.print)
     checks, derived = printing.print_checks(d.spec, d.cad, ps)
     if cad_dir is not None:
-        slicing, source = _manifest_slicing(Path(cad_dir), d.spec.name, ps)
+        slicing, source = _manifest_slicing(Path(cad_dir), d, ps)
     elif slicing == "off":
         slicing, source = {"skipped": "not sliced (--no-slice)"}, "not sliced (--no-slice)"
     elif shutil.which(printing.PRUSA_SLICER) is None:
@@ -190,15 +213,19 @@ def plan_print(d: Design, slicing: str = "auto", cad_dir: Path | None = None) ->
     d.printing = PrintPlan(ps, checks, derived, slicing, source)
 
 
-def _manifest_slicing(folder: Path, spec_name: str, ps) -> tuple[dict, str]:
+def _manifest_slicing(folder: Path, d: Design, ps) -> tuple[dict, str]:
     """The slicer's estimates from a `sea mesh --slice` manifest, checked against this spec and its print set."""
     from sea_design.spec import SpecError
     from sea_design.spec.load import read_json
 
     path = folder / "manifest.json"
     manifest = read_json(path, f"--cad {folder}: no manifest.json (run `sea mesh SPEC --out {folder} --slice`)")
-    if manifest.get("spec") != spec_name:
-        raise SpecError(f"--cad {folder}: its manifest is for spec {manifest.get('spec')!r}, not {spec_name!r}")
+    if manifest.get("spec") != d.spec.name:
+        raise SpecError(f"--cad {folder}: its manifest is for spec {manifest.get('spec')!r}, not {d.spec.name!r}")
+    note = same_content("--cad", path, manifest.get("spec_hash"), d.spec,
+                        f"run `sea mesh {d.spec_path} --out {folder} --slice` again")
+    if note:
+        d.notes.append(note)
     plates = [p.get("contents") for p in manifest.get("print", {}).get("plates", [])]
     planned = [{n: sum(pl.part == n for pl in plate) for n in sorted({pl.part for pl in plate})} for plate in ps.plates]
     if plates != planned:

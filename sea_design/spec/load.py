@@ -249,6 +249,24 @@ def is_spec(data: dict[str, Any]) -> bool:
     return isinstance(data.get("gearbox"), dict) and "design" not in data
 
 
+def spec_hash(spec: Spec) -> str:
+    """A fingerprint of the spec's validated content: 'sha256:' and the first 16 hex digits.
+
+    Taken over the model's values in SI (sorted JSON), so comments, layout and the way a unit is written
+    ("0.9 mm" or "0.0009 m") do not change it, and any value that does change it. A study's summary.json
+    and a mesh manifest carry it, so that `sea report --study / --cad` can tell a folder of another spec
+    that happens to share the name.
+
+    >>> spec_hash(load_spec(reference_spec_path())) == spec_hash(load_spec(reference_spec_path()))
+    True
+    """
+    import hashlib
+    import json
+
+    text = json.dumps(spec.model_dump(mode="json"), sort_keys=True, allow_nan=False, separators=(",", ":"))
+    return "sha256:" + hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+
 def reference_spec_path() -> Path:
     """Path of the bundled reference spec (He et al. 2026, wrist joint), in the checkout's specs/."""
     return Path(__file__).resolve().parents[2] / "specs" / "he2026_wrist.toml"

@@ -12,6 +12,7 @@ import numpy as np
 
 from sea_design.files import atomic_folder
 from sea_design.files import json_safe as json_clean
+from sea_design.spec.load import spec_hash
 from sea_design.spec.model import Spec
 from sea_design.spec.scenario import load_scenario
 from sea_design.spec.tolerances import load_tolerances
@@ -48,7 +49,7 @@ def write_study(run: StudyRun, summary: dict, more: dict, out: Path) -> list[str
         plots.sensitivity_map(inputs, checks, share, rho, f"{run.problem.spec.name}: drivers of the check margins",
                               tmp / "sensitivity.png")
         files = [name, "histograms.png", "sensitivity.png", "summary.json"]
-        payload = {**summary, **more, "files": files}
+        payload = {**summary, **more, "files": files, "spec_hash": spec_hash(run.problem.spec)}
         (tmp / "summary.json").write_text(json.dumps(json_clean(payload), indent=2, allow_nan=False) + "\n")
     return files
 

@@ -44,6 +44,7 @@ def study_summary(folder: str | Path, top: int = 3) -> dict:
     figures = {p.stem: str(p) for p in (folder / "histograms.png", folder / "sensitivity.png") if p.is_file()}
     return {
         "spec": s.get("spec", ""),
+        "spec_hash": s.get("spec_hash"),  # None in a folder written before summary.json carried it
         "yield": {"value": s["yield"], "ci": s["yield_ci"], "samples": n,
                   "method": s.get("method", {}).get("yield_interval", "")},
         "inputs": [{k: i.get(k) for k in ("path", "dist", "nominal", "width", "values", "source", "assumption")}
