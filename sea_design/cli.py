@@ -476,7 +476,8 @@ def sweep(
     as_json: bool = typer.Option(False, "--json", help="Print the sweep's summary as JSON."),
 ) -> None:
     """Full-factorial sweep of spec inputs: every check and derived figure over the grid, and the feasible region."""
-    from sea_design.study.sweep import parse_vary, summary, sweep as run_sweep, write_sweep
+    from sea_design.study.evaluator import VALID_ID
+    from sea_design.study.sweep import first_invalid, parse_vary, summary, sweep as run_sweep, write_sweep
 
     axes = []
 
@@ -493,9 +494,11 @@ def sweep(
                + " x ".join(f"{a.path} ({len(a.values)})" for a in axes)
                + f": {payload['feasible']} feasible ({payload['feasible_fraction']:.1%})")
     for lo, hi in payload["feasible_ranges"]:
-        typer.echo(f"  feasible {axes[0].path} from {lo:.6g} to {hi:.6g} {axes[0].unit}")
+        typer.echo(f"  feasible {axes[0].path} from {axes[0].text(lo)} to {axes[0].text(hi)}")
     for c, k in payload["failing"].items():
         typer.echo(f"  {c}: fails at {k} of {payload['points']} points")
+    if payload["failing"].get(VALID_ID):  # the spec's own rule, e.g. the coaxial condition a tooth count breaks
+        typer.echo(f"    first invalid point {first_invalid(result)}")
     typer.echo(f"  wrote {out}/grid.csv, summary.json and plots")
 
 

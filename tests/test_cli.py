@@ -455,3 +455,27 @@ def test_a_spec_given_as_requirements_gets_a_hint(tmp_path, reference_path, comm
     lines = res.stderr.splitlines()
     assert len(lines) == 1 and "this is a spec" in lines[0] and "sea check" in lines[0], lines
     assert not out.exists()
+
+
+def test_sweep_says_why_a_point_is_invalid_and_prints_whole_numbers(tmp_path, reference_path):
+    """Walkthrough finding 9: 'spec.valid: fails at 20 of 25 points' came with no reason, and teeth as '16.0'."""
+    res = runner.invoke(app, ["sweep", str(reference_path), "--vary", "gearbox.sun_teeth=16..20:5",
+                              "--vary", "spring_element.wire_diameter=0.85..0.95 mm:5", "--out", str(tmp_path / "a")])
+    assert res.exit_code == 0, res.output
+    # Only sun 18 keeps the coaxial rule with the reference's 12-tooth planets and 42-tooth ring: 18 + 2*12 = 42.
+    assert "spec.valid: fails at 20 of 25 points" in res.stdout
+    first = [line for line in res.stdout.splitlines() if "first invalid point" in line]
+    assert len(first) == 1 and "gearbox.sun_teeth=16, spring_element.wire_diameter=0.85 mm:" in first[0]
+    assert "42 != 16 + 2*12 = 40" in first[0] and ".0 " not in first[0], first[0]
+    summary = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert all(type(v) is int for v in summary["inputs"]["gearbox.sun_teeth"]["values"])
+    # A one-input sweep's feasible range reads in the field's display unit, a count without one.
+    res = runner.invoke(app, ["sweep", str(reference_path), "--vary", "spring_element.wire_diameter=0.85..0.95 mm:11",
+                              "--out", str(tmp_path / "b")])
+    ranges = [line.split() for line in res.stdout.splitlines() if line.startswith("  feasible ")]
+    assert ranges and all(r[3:] == [r[3], "mm", "to", r[6], "mm"] for r in ranges), ranges
+    assert all(0.85 <= float(r[3]) <= float(r[6]) <= 0.95 for r in ranges), ranges
+    res = runner.invoke(app, ["sweep", str(reference_path), "--vary", "gearbox.planets=3..5:3", "--out", str(tmp_path / "c")])
+    assert res.exit_code == 0 and "first invalid point" not in res.stdout
+    ranges = [line for line in res.stdout.splitlines() if line.startswith("  feasible ")]
+    assert ranges and all(line.split()[3].isdigit() and line.split()[-1].isdigit() for line in ranges), ranges

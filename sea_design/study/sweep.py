@@ -39,6 +39,13 @@ class Axis:
     unit: str
     display: str = ""  # unit the plots use (the field's display unit, e.g. mm)
     factor: float = 1.0  # display value = SI value * factor
+    integer: bool = False  # a whole-number field (tooth counts, planets): its values pass as ints
+
+    def text(self, value: float) -> str:
+        """A grid value in the display unit: '18' for a whole-number field, '0.9 mm' for a length."""
+        if self.integer:
+            return str(int(value))
+        return f"{value * self.factor:.6g}" + (f" {self.display}" if self.display else "")
 
     def label(self) -> str:
         return f"{self.path} [{self.display or self.unit}]"
@@ -77,7 +84,7 @@ def parse_vary(text: str) -> Axis:
     elif dim is None and annotation is not float:
         raise SpecError(f"--vary {path}: not a numeric field")
     if dim is None:
-        return Axis(path, tuple(float(v) for v in values), "1")
+        return Axis(path, tuple(float(v) for v in values), "1", integer=annotation is int)
     return Axis(path, tuple(float(v) for v in values), dim.si, dim.display, _factor(dim))
 
 
@@ -111,7 +118,7 @@ def sweep(spec: Spec, axes: list[Axis], engine: str = "auto") -> SweepResult:
     if int(np.prod(shape)) > MAX_POINTS:
         raise SpecError(f"--vary: {int(np.prod(shape))} grid points; at most {MAX_POINTS}")
     grid = np.array(list(itertools.product(*[a.values for a in axes])), dtype=float)
-    samples = {a.path: grid[:, k] for k, a in enumerate(axes)}
+    samples = {a.path: grid[:, k].astype(np.int64) if a.integer else grid[:, k] for k, a in enumerate(axes)}
     return SweepResult(list(axes), evaluate_batch(spec, samples, nominal_layout(spec), engine), shape)
 
 
@@ -141,13 +148,29 @@ def first_failing(sw: SweepResult) -> np.ndarray:
     return out
 
 
+def point_text(sw: SweepResult, row: int) -> str:
+    """A grid point as the user wrote it: 'gearbox.sun_teeth=16, spring_element.wire_diameter=0.85 mm'."""
+    index = np.unravel_index(row, sw.shape)
+    return ", ".join(f"{a.path}={a.text(a.values[k])}" for a, k in zip(sw.axes, index))
+
+
+def first_invalid(sw: SweepResult) -> str:
+    """Why the first invalid grid point's spec is invalid, with the point ('' when every point is valid)."""
+    if not sw.result.errors:
+        return ""
+    row = min(sw.result.errors)
+    return f"at {point_text(sw, row)}: {sw.result.errors[row]}"
+
+
 def summary(sw: SweepResult) -> dict:
     """The sweep's --json payload."""
     res, ok = sw.result, sw.feasible
     failing = {c: int(np.sum(~res.ok[res.valid, j])) for j, c in enumerate(res.check_ids) if np.any(~res.ok[res.valid, j])}
     if not res.valid.all():
         failing[VALID_ID] = int(np.sum(~res.valid))
-    return {"points": len(ok), "inputs": {a.path: {"values": list(a.values), "unit": a.unit} for a in sw.axes},
+    inputs = {a.path: {"values": [int(v) for v in a.values] if a.integer else list(a.values), "unit": a.unit}
+              for a in sw.axes}
+    return {"points": len(ok), "inputs": inputs,
             "feasible": int(ok.sum()), "feasible_fraction": float(ok.mean()),
             "feasible_ranges": feasible_ranges(sw), "failing": failing}
 
