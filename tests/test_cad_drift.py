@@ -1,6 +1,8 @@
 """The committed cad/ of the reference module matches what the code generates (figures, not bytes).
 
-Regenerate with:  sea mesh specs/he2026_wrist.toml --out cad/he2026-wrist
+Regenerate with (--slice records PrusaSlicer's time and material per plate, which the committed report reads):
+    sea mesh specs/he2026_wrist.toml --out cad/he2026-wrist --slice
+    sea report specs/he2026_wrist.toml --out reports/he2026-wrist --no-stamp --cad cad/he2026-wrist
 """
 
 from __future__ import annotations

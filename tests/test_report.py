@@ -1,8 +1,9 @@
 """`sea report` and `sea check`'s tables: files, agreement with `sea check`, determinism, drift of reports/,
 a real browser (issue 7); a design other than the wrist, the spec's comments, the templates (issues 10, 11).
 
-Regenerate the committed report with (it slices the print plate when prusa-slicer is installed):
-    sea report specs/he2026_wrist.toml --out reports/he2026-wrist --no-stamp
+Regenerate the committed report with (after `sea mesh specs/he2026_wrist.toml --out cad/he2026-wrist --slice`;
+the report reads the plates' print time and material from that manifest):
+    sea report specs/he2026_wrist.toml --out reports/he2026-wrist --no-stamp --cad cad/he2026-wrist
     python -m sea_design.report.browser reports/he2026-wrist/report.html reports/he2026-wrist/screenshot.png
 """
 
