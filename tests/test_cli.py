@@ -479,3 +479,12 @@ def test_sweep_says_why_a_point_is_invalid_and_prints_whole_numbers(tmp_path, re
     assert res.exit_code == 0 and "first invalid point" not in res.stdout
     ranges = [line for line in res.stdout.splitlines() if line.startswith("  feasible ")]
     assert ranges and all(line.split()[3].isdigit() and line.split()[-1].isdigit() for line in ranges), ranges
+
+
+def test_an_ordered_pair_error_gives_the_unit(write_spec):
+    """Walkthrough finding 13: 'payload_mass_min (5) must not exceed ... (3)' said no unit."""
+    p = write_spec(('payload_mass_min = "1 kg"', 'payload_mass_min = "5000 g"'))
+    res = runner.invoke(app, ["check", str(p)])
+    assert res.exit_code == 2 and "Traceback" not in res.stderr
+    assert ("requirements.payload_mass_min (5 kg) must not exceed requirements.payload_mass_max (3 kg)"
+            in res.stderr), res.stderr

@@ -6,7 +6,20 @@ Report layer: the section builders fill these; the Jinja2 templates in
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+
+
+def margin_text(margin: float) -> str:
+    """A check's margin as the tables show it: '+6.3 %', 'inf'; a margin that rounds to zero is '+0.0 %', never '-0.0 %'.
+
+    >>> margin_text(0.0625), margin_text(-1e-12), margin_text(float("inf")), margin_text(-0.004)
+    ('+6.2 %', '+0.0 %', 'inf', '-0.4 %')
+    """
+    if math.isinf(margin):
+        return "inf" if margin > 0 else "-inf"
+    text = f"{margin * 100:+.1f} %"
+    return "+0.0 %" if text == "-0.0 %" else text
 
 
 @dataclass

@@ -117,5 +117,5 @@ def write_report(spec_path: Path, folder: Path, stamp: bool = True,
         if pdf:
             progress("printing report.pdf with headless Chromium")
             print_pdf(tmp / "report.html", tmp / "report.pdf")
-    progress(f"wrote {folder}/report.html, report.md, figures/, report.json")
+    progress(f"wrote {folder}/report.html, report.md, figures/, report.json" + (", report.pdf" if pdf else ""))
     return data

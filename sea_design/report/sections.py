@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from sea_design.calc.results import _fmt
-from sea_design.report.content import Figure, Section, Table
+from sea_design.report.content import Figure, Section, Table, margin_text
 from sea_design.report.gather import CONTROLLERS, M_RANGE, M_SWEEP, Design
 
 #: He 2026 Sec. IV-A, the pendulum experiment: DOB settling after the press [s], its tolerance, the DOB's
@@ -81,7 +81,7 @@ def checks(d: Design) -> Section:
     for c in ev.checks:
         m = c.margin
         rows.append([c.id, _fmt(c.value, c.unit, c.display), ("≥ " if c.kind == ">=" else "≤ ")
-                     + _fmt(c.bound, c.unit, c.display), "inf" if math.isinf(m) else f"{m * 100:+.1f} %",
+                     + _fmt(c.bound, c.unit, c.display), margin_text(m),
                      "pass" if c.ok else "FAIL", c.text])
     failed = ev.failed
     text = f"{len(ev.checks) - len(failed)} of {len(ev.checks)} checks pass" + (

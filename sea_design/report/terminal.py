@@ -9,12 +9,12 @@ so ids, values and pass/FAIL stay on one line for grep and for tests.
 from __future__ import annotations
 
 import io
-import math
 import os
 import shutil
 import sys
 
 from sea_design.calc.checks import Evaluation, _fmt
+from sea_design.report.content import margin_text
 
 #: Width for output that is not a terminal: wide enough that no row wraps.
 PLAIN_WIDTH = 10_000
@@ -45,7 +45,7 @@ def _check_rows(ev: Evaluation) -> tuple[list[list[str]], list[str | None]]:
         margin = c.margin
         row = [c.id, _fmt(c.value, c.unit, c.display),
                f"{'≥' if c.kind == '>=' else '≤'} {_fmt(c.bound, c.unit, c.display)}",
-               "inf" if math.isinf(margin) else f"{margin * 100:+.1f} %", "pass" if c.ok else "FAIL"]
+               margin_text(margin), "pass" if c.ok else "FAIL"]
         rows.append(row)
         styles.append(None if c.ok else "bold red")
     return rows, styles

@@ -88,8 +88,10 @@ class Requirements(_Section):
 
     @model_validator(mode="after")
     def _ranges(self):
-        _ordered(self.payload_mass_min, self.payload_mass_max, "requirements.payload_mass_min", "requirements.payload_mass_max")
-        _ordered(self.contact_force_min, self.contact_force_max, "requirements.contact_force_min", "requirements.contact_force_max")
+        _ordered(self.payload_mass_min, self.payload_mass_max, "requirements.payload_mass_min", "requirements.payload_mass_max",
+                 "kg")
+        _ordered(self.contact_force_min, self.contact_force_max, "requirements.contact_force_min", "requirements.contact_force_max",
+                 "N")
         return self
 
 
@@ -353,15 +355,16 @@ class Controller(_Section):
     @model_validator(mode="after")
     def _tuning_ranges(self):
         _ordered(self.tuning_inertia_min, self.tuning_inertia_max, "controller.tuning_inertia_min",
-                 "controller.tuning_inertia_max")
+                 "controller.tuning_inertia_max", "kg*m^2")
         _ordered(self.tuning_inertia_min, self.tuning_margin_inertia_min, "controller.tuning_inertia_min",
-                 "controller.tuning_margin_inertia_min")
+                 "controller.tuning_margin_inertia_min", "kg*m^2")
         _ordered(self.tuning_margin_inertia_min, self.tuning_margin_inertia_max,
-                 "controller.tuning_margin_inertia_min", "controller.tuning_margin_inertia_max")
+                 "controller.tuning_margin_inertia_min", "controller.tuning_margin_inertia_max", "kg*m^2")
         _ordered(self.tuning_margin_inertia_max, self.tuning_inertia_max, "controller.tuning_margin_inertia_max",
-                 "controller.tuning_inertia_max")
+                 "controller.tuning_inertia_max", "kg*m^2")
         _ordered(self.tuning_contact_stiffness_min, self.tuning_contact_stiffness_max,
-                 "controller.tuning_contact_stiffness_min", "controller.tuning_contact_stiffness_max")
+                 "controller.tuning_contact_stiffness_min", "controller.tuning_contact_stiffness_max",
+                 "N*m/rad")
         return self
 
 
@@ -418,6 +421,8 @@ class Spec(_Section):
     print: Print = Field(default_factory=Print, description="Print process and bed for the print set (optional).")
 
 
-def _ordered(low: float, high: float, low_name: str, high_name: str) -> None:
+def _ordered(low: float, high: float, low_name: str, high_name: str, unit: str = "") -> None:
+    """``low <= high``, else a ValueError naming both fields with their values in SI (``unit``; '' for a ratio)."""
     if low > high:
-        raise ValueError(f"{low_name} ({low:g}) must not exceed {high_name} ({high:g})")
+        u = f" {unit}" if unit else ""
+        raise ValueError(f"{low_name} ({low:g}{u}) must not exceed {high_name} ({high:g}{u})")
