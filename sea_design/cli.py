@@ -160,6 +160,22 @@ def _fail_input(message: str) -> None:
     raise typer.Exit(code=2)
 
 
+def _refuse_a_spec_as_requirements(path: Optional[Path]) -> None:
+    """`sea design` / `sea init` given a spec (a [gearbox], no [design]): exit 2 with a hint, before any work."""
+    from sea_design.spec import SpecError
+    from sea_design.spec.load import is_spec, read_toml
+
+    if path is None:
+        return
+    try:
+        data = read_toml(path, "requirements file")
+    except SpecError:
+        return  # read_request reports it
+    if is_spec(data):
+        _fail_input(f"{path}: this is a spec ([gearbox], no [design]), not a requirements file: check it with "
+                    "`sea check SPEC`; a requirements file has [requirements] and [design] (see specs/requirements/)")
+
+
 def _check_out(out: Optional[Path]) -> None:
     """A bad --out (a file, a dangling link, a folder that cannot be written) exits 2 before any work."""
     from sea_design.files import OutputError, check_output_folder
@@ -460,7 +476,8 @@ def sweep(
     as_json: bool = typer.Option(False, "--json", help="Print the sweep's summary as JSON."),
 ) -> None:
     """Full-factorial sweep of spec inputs: every check and derived figure over the grid, and the feasible region."""
-    from sea_design.study.sweep import parse_vary, summary, sweep as run_sweep, write_sweep
+    from sea_design.study.evaluator import VALID_ID
+    from sea_design.study.sweep import first_invalid, parse_vary, summary, sweep as run_sweep, write_sweep
 
     axes = []
 
@@ -477,9 +494,11 @@ def sweep(
                + " x ".join(f"{a.path} ({len(a.values)})" for a in axes)
                + f": {payload['feasible']} feasible ({payload['feasible_fraction']:.1%})")
     for lo, hi in payload["feasible_ranges"]:
-        typer.echo(f"  feasible {axes[0].path} from {lo:.6g} to {hi:.6g} {axes[0].unit}")
+        typer.echo(f"  feasible {axes[0].path} from {axes[0].text(lo)} to {axes[0].text(hi)}")
     for c, k in payload["failing"].items():
         typer.echo(f"  {c}: fails at {k} of {payload['points']} points")
+    if payload["failing"].get(VALID_ID):  # the spec's own rule, e.g. the coaxial condition a tooth count breaks
+        typer.echo(f"    first invalid point {first_invalid(result)}")
     typer.echo(f"  wrote {out}/grid.csv, summary.json and plots")
 
 
@@ -495,6 +514,7 @@ def design(
 ) -> None:
     """Synthesise a module from a joint's requirements: exit 0 found, 1 none feasible, 2 bad input."""
     _check_out(out)
+    _refuse_a_spec_as_requirements(requirements)
     from sea_design.design.synthesis import read_request, summary, synthesise, write_outputs
     from sea_design.spec import SpecError
 
@@ -525,17 +545,43 @@ def _yield_text(est) -> str:
     return "" if est is None else f", tolerance yield {est.value:.3f} [{est.ci[0]:.3f}, {est.ci[1]:.3f}]"
 
 
+#: The first line of every spec `sea init` writes (the template's, or `sea design`'s synthesised one).
+_SEA_SPEC_FIRST_LINES = ("# Template written by `sea init`", "synthesised by `sea design` from")
+
+
+def _check_out_file(out: Path, force: bool) -> None:
+    """`sea init --out FILE`: exit 2 before any work for a folder, a dangling link, or a file sea did not write."""
+    if out.is_symlink() and not out.exists():
+        _fail_input(f"--out {out}: a symbolic link to {os.readlink(out)}, which does not exist")
+    if out.is_dir():
+        _fail_input(f"--out {out}: a folder; give the spec file to write, e.g. {out / 'spec.toml'}")
+    if not out.exists() or force:
+        return
+    try:
+        with out.open(encoding="utf-8", errors="replace") as f:
+            first = f.readline()
+    except OSError as err:
+        _fail_input(f"--out {out}: cannot read it ({err.strerror})")
+    if not any(mark in first for mark in _SEA_SPEC_FIRST_LINES):
+        _fail_input(f"--out {out}: exists and sea did not write it; give a new file name, "
+                    "or add --force to replace it")
+
+
 @app.command(cls=_Command)
 def init(
     requirements: Optional[Path] = typer.Argument(None, metavar="REQUIREMENTS", help="Requirements file; without it a commented template.",
                                                   show_default=False),
-    out: Path = typer.Option(..., "--out", "-o", metavar="FILE", help="The spec file to write."),
+    out: Path = typer.Option(..., "--out", "-o", metavar="FILE", help="The spec file to write (an existing file "
+                             "only if sea init or sea design wrote it, or with --force)."),
     seed: int = typer.Option(0, "--seed", help="As for sea design."),
+    force: bool = typer.Option(False, "--force", help="Replace an existing file that sea did not write."),
 ) -> None:
     """Write a starting spec: the synthesised one for REQUIREMENTS, or a commented template."""
     from sea_design.design.synthesis import init_spec
     from sea_design.spec import SpecError
 
+    _check_out_file(out, force)
+    _refuse_a_spec_as_requirements(requirements)
     try:
         text, found = init_spec(requirements, seed=seed, progress=lambda line: typer.echo(f"sea init: {line}", err=True))
     except SpecError as err:

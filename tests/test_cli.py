@@ -404,3 +404,87 @@ def test_a_reference_of_the_wrong_dimension_names_the_file(write_spec):
     path = write_spec(('value = "24.14 mm"', 'value = "24.14 N*m"'))
     _assert_input_error(run("check", path, "--json"), f"{path}: reference spring.centerline_min: value: expected a "
                         "figure in m, got '24.14 N*m' (a torque)")
+
+
+def test_init_does_not_replace_a_file_sea_did_not_write(tmp_path):
+    """Walkthrough finding 5: `sea init --out FILE` replaced the user's notes; now exit 2, --force to replace."""
+    notes = tmp_path / "notes.toml"
+    notes.write_text("my notes\n")
+    res = runner.invoke(app, ["init", "--out", str(notes)])
+    assert res.exit_code == 2 and res.stdout == ""
+    assert res.stderr.startswith("error: --out ") and "sea did not write it" in res.stderr and "--force" in res.stderr
+    assert notes.read_text() == "my notes\n" and sorted(p.name for p in tmp_path.iterdir()) == ["notes.toml"]
+    res = runner.invoke(app, ["init", "--out", str(notes), "--force"])
+    assert res.exit_code == 0, res.output
+    template = notes.read_text()
+    assert template.startswith("# Template written by `sea init`")
+    notes.write_text(template.replace('name = "he2026-wrist"', 'name = "mine"'))
+    res = runner.invoke(app, ["init", "--out", str(notes)])  # a file sea init wrote: replaced without --force
+    assert res.exit_code == 0, res.output
+    assert notes.read_text() == template
+
+
+def test_init_refuses_a_folder_or_a_dangling_link(tmp_path):
+    (tmp_path / "dir").mkdir()
+    (tmp_path / "link.toml").symlink_to(tmp_path / "nowhere" / "x.toml")
+    for out, fragment in ((tmp_path / "dir", "a folder"), (tmp_path / "link.toml", "does not exist")):
+        res = runner.invoke(app, ["init", "--out", str(out), "--force"])
+        assert res.exit_code == 2 and fragment in res.stderr and "Traceback" not in res.stderr
+    assert list((tmp_path / "dir").iterdir()) == [] and not (tmp_path / "nowhere").exists()
+
+
+def test_a_requirements_file_given_as_a_spec_gets_a_hint(tmp_path):
+    """Walkthrough finding 10: `sea check REQUIREMENTS` gave nine 'missing section' errors and no hint."""
+    from pathlib import Path
+
+    req = Path(__file__).resolve().parents[1] / "specs" / "requirements" / "elbow.toml"
+    for args in (["check", str(req)], ["sweep", str(req), "--vary", "gearbox.planets=3..4:2",
+                                       "--out", str(tmp_path / "sw")]):
+        res = runner.invoke(app, args)
+        assert res.exit_code == 2 and res.stdout == ""
+        lines = res.stderr.splitlines()
+        assert len(lines) == 1 and "this is a requirements file" in lines[0] and "sea design" in lines[0], lines
+    assert not (tmp_path / "sw").exists()
+
+
+@pytest.mark.parametrize("command", ["design", "init"])
+def test_a_spec_given_as_requirements_gets_a_hint(tmp_path, reference_path, command):
+    out = tmp_path / ("d" if command == "design" else "spec.toml")
+    res = runner.invoke(app, [command, str(reference_path), "--out", str(out)])
+    assert res.exit_code == 2 and res.stdout == ""
+    lines = res.stderr.splitlines()
+    assert len(lines) == 1 and "this is a spec" in lines[0] and "sea check" in lines[0], lines
+    assert not out.exists()
+
+
+def test_sweep_says_why_a_point_is_invalid_and_prints_whole_numbers(tmp_path, reference_path):
+    """Walkthrough finding 9: 'spec.valid: fails at 20 of 25 points' came with no reason, and teeth as '16.0'."""
+    res = runner.invoke(app, ["sweep", str(reference_path), "--vary", "gearbox.sun_teeth=16..20:5",
+                              "--vary", "spring_element.wire_diameter=0.85..0.95 mm:5", "--out", str(tmp_path / "a")])
+    assert res.exit_code == 0, res.output
+    # Only sun 18 keeps the coaxial rule with the reference's 12-tooth planets and 42-tooth ring: 18 + 2*12 = 42.
+    assert "spec.valid: fails at 20 of 25 points" in res.stdout
+    first = [line for line in res.stdout.splitlines() if "first invalid point" in line]
+    assert len(first) == 1 and "gearbox.sun_teeth=16, spring_element.wire_diameter=0.85 mm:" in first[0]
+    assert "42 != 16 + 2*12 = 40" in first[0] and ".0 " not in first[0], first[0]
+    summary = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert all(type(v) is int for v in summary["inputs"]["gearbox.sun_teeth"]["values"])
+    # A one-input sweep's feasible range reads in the field's display unit, a count without one.
+    res = runner.invoke(app, ["sweep", str(reference_path), "--vary", "spring_element.wire_diameter=0.85..0.95 mm:11",
+                              "--out", str(tmp_path / "b")])
+    ranges = [line.split() for line in res.stdout.splitlines() if line.startswith("  feasible ")]
+    assert ranges and all(r[3:] == [r[3], "mm", "to", r[6], "mm"] for r in ranges), ranges
+    assert all(0.85 <= float(r[3]) <= float(r[6]) <= 0.95 for r in ranges), ranges
+    res = runner.invoke(app, ["sweep", str(reference_path), "--vary", "gearbox.planets=3..5:3", "--out", str(tmp_path / "c")])
+    assert res.exit_code == 0 and "first invalid point" not in res.stdout
+    ranges = [line for line in res.stdout.splitlines() if line.startswith("  feasible ")]
+    assert ranges and all(line.split()[3].isdigit() and line.split()[-1].isdigit() for line in ranges), ranges
+
+
+def test_an_ordered_pair_error_gives_the_unit(write_spec):
+    """Walkthrough finding 13: 'payload_mass_min (5) must not exceed ... (3)' said no unit."""
+    p = write_spec(('payload_mass_min = "1 kg"', 'payload_mass_min = "5000 g"'))
+    res = runner.invoke(app, ["check", str(p)])
+    assert res.exit_code == 2 and "Traceback" not in res.stderr
+    assert ("requirements.payload_mass_min (5 kg) must not exceed requirements.payload_mass_max (3 kg)"
+            in res.stderr), res.stderr

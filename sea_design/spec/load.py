@@ -232,7 +232,39 @@ def load_spec(path: str | Path | dict[str, Any]) -> Spec:
     if isinstance(path, dict):
         return spec_from_dict(path)
     data = read_toml(path, "spec")
+    if is_requirements(data):
+        raise SpecError(f"{path}: this is a requirements file ([design], no [gearbox]), not a spec: give it to "
+                        "`sea design REQUIREMENTS --out DIR` or `sea init REQUIREMENTS --out FILE`, "
+                        "which write a spec")
     return spec_from_dict(data, str(path))
+
+
+def is_requirements(data: dict[str, Any]) -> bool:
+    """A requirements file (`sea design`'s input) rather than a spec: a [design] table and no [gearbox]."""
+    return isinstance(data.get("design"), dict) and "gearbox" not in data
+
+
+def is_spec(data: dict[str, Any]) -> bool:
+    """A spec rather than a requirements file: a [gearbox] table and no [design]."""
+    return isinstance(data.get("gearbox"), dict) and "design" not in data
+
+
+def spec_hash(spec: Spec) -> str:
+    """A fingerprint of the spec's validated content: 'sha256:' and the first 16 hex digits.
+
+    Taken over the model's values in SI (sorted JSON), so comments, layout and the way a unit is written
+    ("0.9 mm" or "0.0009 m") do not change it, and any value that does change it. A study's summary.json
+    and a mesh manifest carry it, so that `sea report --study / --cad` can tell a folder of another spec
+    that happens to share the name.
+
+    >>> spec_hash(load_spec(reference_spec_path())) == spec_hash(load_spec(reference_spec_path()))
+    True
+    """
+    import hashlib
+    import json
+
+    text = json.dumps(spec.model_dump(mode="json"), sort_keys=True, allow_nan=False, separators=(",", ":"))
+    return "sha256:" + hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
 
 
 def reference_spec_path() -> Path:
