@@ -89,7 +89,7 @@ def test_bad_tolerance_file_names_each_entry(tmp_path):
     lines = str(err.value).splitlines()
     assert len(lines) == 4
     assert any("spring_element.wire_diameter" in x and "length" in x for x in lines)
-    assert any("wire_diamter" in x and "no field" in x for x in lines)
+    assert any("wire_diamter" in x and "no field" in x and "did you mean 'wire_diameter'" in x for x in lines)
     assert any("motor.rated_torque" in x and "dist" in x for x in lines)
     assert any("gearbox.module" in x and "half_width" in x for x in lines)
     result = runner.invoke(app, ["study", str(SPEC), "--samples", "2", "--tolerances", str(path), "--out",

@@ -5,6 +5,7 @@ Spec layer. ``quote`` keeps what arrived short: a message never echoes a megabyt
 
 from __future__ import annotations
 
+import difflib
 from typing import Any
 
 #: At most this many characters of a value that arrived are quoted in a message.
@@ -61,3 +62,10 @@ def quote(value: Any, limit: int = QUOTE_CHARS) -> str:
     except (RecursionError, ValueError):
         return f"a deeply nested {type(value).__name__}"
     return text if len(text) <= limit else text[:limit] + "..."
+
+
+def did_you_mean(name: str, known) -> str:
+    """'; did you mean 'x'?' for the nearest of ``known`` to a misspelt name, or '' when none is near."""
+    near = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    return f"; did you mean '{near[0]}'?" if near else ""
+

@@ -7,7 +7,6 @@ lengths capped) so that no input makes the loader hang or run out of memory.
 
 from __future__ import annotations
 
-import difflib
 import os
 import stat
 import tomllib
@@ -17,7 +16,7 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from sea_design.spec.errors import SpecError, kind_of, quote
+from sea_design.spec.errors import SpecError, did_you_mean, kind_of, quote
 from sea_design.spec.model import Spec
 
 #: Largest spec or scenario file read [bytes]; the reference spec is about 12 kB.
@@ -191,8 +190,7 @@ def _suggestion(model: type[BaseModel], loc: tuple[Any, ...]) -> str:
     parent = _model_at(model, loc[:-1])
     if parent is None or not isinstance(loc[-1], str):
         return ""
-    near = difflib.get_close_matches(loc[-1], list(parent.model_fields), n=1, cutoff=0.6)
-    return f"; did you mean '{near[0]}'?" if near else ""
+    return did_you_mean(loc[-1], parent.model_fields)
 
 
 def _missing(model: type[BaseModel], loc: tuple[Any, ...]) -> str:

@@ -19,7 +19,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, TypeAdapter, ValidationError
 
-from sea_design.spec.errors import SpecError, UnitError
+from sea_design.spec.errors import SpecError, UnitError, did_you_mean
 from sea_design.spec.model import Spec
 from sea_design.spec.rules import rule_failures
 from sea_design.spec.scenario import Scenario
@@ -98,7 +98,8 @@ def field_target(path: str):
         fields = model.model_fields
         if name not in fields:
             where = ".".join(parts[: len(parts) - len(root) + i]) or "spec"
-            raise SpecError(f"{path}: {where} has no field {name!r}; known: {', '.join(fields)}")
+            hint = did_you_mean(name, fields) or f"; known: {', '.join(fields)}"
+            raise SpecError(f"{path}: {where} has no field {name!r}{hint}")
         if i == len(root) - 1:
             return model, name, _dimension(fields[name])
         model = _submodel(fields[name].annotation, path)
