@@ -95,6 +95,12 @@ def test_infeasible_exits_1_with_binding(tmp_path):
     row = next(b for b in payload["binding"] if b["check"] == "requirements.torque_motor")
     # 5 kg x 9.81 m/s^2 x 0.3 m = 14.715 N*m needed.
     assert row["needed"] == pytest.approx(14.715) and row["value"] < row["needed"]
+    # each binding check also says the best any combined design reaches for it alone: never below the
+    # closest design's own figure, and still short (else the check would not bind)
+    best = [b for b in payload["binding"] if "best_value" in b]
+    assert best and all(b["value"] < b["best_value"] < b["needed"] and b["margin"] < b["best_margin"] < 0
+                        for b in best if b["check"].startswith("requirements."))
+    assert all("the best of any design" in b["text"] for b in best)
     assert not (out / "spec.toml").exists()
 
 

@@ -203,6 +203,9 @@ class Candidate:
     rank: int = 0
     #: Its tolerance yield (tolerance_yield.YieldEstimate), where it was estimated.
     yield_estimate: Any = None
+    #: On the closest design when none is feasible: check id -> (best margin, that design's figure) over every
+    #: design combined, each check on its own (what the search can reach for it at all).
+    best_each: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -302,7 +305,7 @@ TRAIN_CHUNK = 64
 def _combine_all(request, base, goal, trains, springs, progress, seed, spread):
     motors = _motors(request)
     rng = np.random.default_rng(seed)
-    kept, best_miss, evaluated = [], None, 0
+    kept, best_miss, evaluated, best_each = [], None, 0, {}
     for i, motor in enumerate(motors):
         order = rng.permutation(len(trains.N_io))  # --seed: the order ties are met in
         pool = []
@@ -315,6 +318,7 @@ def _combine_all(request, base, goal, trains, springs, progress, seed, spread):
             j = int(np.argmax(worst))
             if best_miss is None or worst[j] > best_miss[0]:
                 best_miss = (float(worst[j]), _candidate(motor, trains, springs, c, j))
+            _best_each(best_each, c)
             ok = np.nonzero(worst >= 0)[0]
             if len(ok):
                 robust = np.minimum(_robust(c, ok), springs.margin[c.spring[ok]])
@@ -326,7 +330,18 @@ def _combine_all(request, base, goal, trains, springs, progress, seed, spread):
     kept.sort(key=lambda c: (_objective_sort(request.objective, c), -c.figures["robust"]))
     for r, c in enumerate(kept):
         c.rank = r
+    if best_miss:
+        best_miss[1].best_each = best_each
     return kept, [best_miss[1]] if best_miss else [], evaluated
+
+
+def _best_each(best: dict, c) -> None:
+    """Keep each check's best margin over the designs of one combination, with the figure it reads (_NEED)."""
+    for k, m in c.margins.items():
+        j = int(np.argmax(m))
+        if k not in best or m[j] > best[k][0]:
+            fig = _NEED.get(k, (None,))[0]
+            best[k] = (float(m[j]), float(c.figures[fig][j]) if fig in c.figures else None)
 
 
 def _robust(c, ok) -> np.ndarray:
@@ -646,6 +661,11 @@ def _binding(request, goal, trains, springs, best_miss, log) -> list[dict]:
                            text=f"{k}: the closest design {'needs' if upper else 'reaches'} {cand.figures[fig] * f:.4g} "
                                 f"{shown}, {'allowed at most' if upper else 'needs at least'} {goal[g] * f:.4g} {shown} "
                                 f"({-m * 100:.1f} % {'over' if upper else 'short'})")
+                best_m, best_v = cand.best_each.get(k, (m, None))
+                if best_v is not None and best_m > m:
+                    row.update(best_value=best_v, best_margin=round(best_m, 4))
+                    row["text"] += (f"; the best of any design {best_v * f:.4g} {shown}"
+                                    + ("" if best_m >= 0 else f" ({-best_m * 100:.1f} % {'over' if upper else 'short'})"))
             else:
                 row["text"] = f"{k}: misses by {-m * 100:.1f} %"
             out.append(row)
