@@ -639,8 +639,10 @@ def tune(
                    f"{r.contact_stiffness[0]:g}..{r.contact_stiffness[1]:g} N*m/rad")
         for name, value in payload["gains"].items():
             typer.echo(f"  {name:<22s} {result.before.parameters[name]:>10.4g} -> {value:.4g}")
-        for c in payload["constraints"]:
-            typer.echo(f"  {'pass' if c['ok'] else 'FAIL'} {c['id']}: {c['value']} (bound {c['bound']} {c['unit']})")
+        for c in result.after.constraints:
+            op = ("≥" if c.kind == ">=" else "≤") if c.ok else ("<" if c.kind == ">=" else ">")
+            unit = "" if c.unit == "1" else f" {c.unit}"
+            typer.echo(f"  {'pass' if c.ok else 'FAIL'} {c.id}: {c.value:.5g} {op} {c.bound:.5g}{unit}")
         typer.echo(f"  wrote {out}/" + ", ".join(names))
     if not result.met:
         for c in result.binding:

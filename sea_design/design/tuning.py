@@ -523,8 +523,8 @@ def constraints_of(c: Candidate, controller: str, rng: TuningRange, k_s: float, 
                    f"{rng.contact_stiffness[1]:.4g} N*m/rad (worst: m_e {worst[0]:.3g}, contact {worst[2]:.4g})",
                    kind="<=", over=stab, worst=_load_dict(worst)),
         Constraint("margin.phase", pm >= rng.phase_margin, pm, rng.phase_margin, "deg",
-                   f"smallest phase margin of the inner torque loop (cut at the measured torque, DOB observer closed, "
-                   f"impedance loop open; -180 where that loop is unstable) over the margin range m_e "
+                   f"smallest phase margin of the inner torque loop (cut at the measured torque, "
+                   f"{'DOB observer closed, ' if controller == 'dob' else ''}impedance loop open; -180 where that loop is unstable) over the margin range m_e "
                    f"{rng.margin_inertia[0]:.3g}..{rng.margin_inertia[1]:.3g} kg*m^2, free and in contact "
                    f"(worst: m_e {worst_pm[0]:.3g}, contact {worst_pm[2]:.4g})",
                    over=marg, worst=_load_dict(worst_pm)),

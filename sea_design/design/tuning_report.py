@@ -217,7 +217,8 @@ def _intro(result: TuningResult) -> str:
             f"{r.inertia[0]:g}..{r.inertia[1]:g} kg*m^2, free and against contacts {r.contact_stiffness[0]:g}.."
             f"{r.contact_stiffness[1]:g} N*m/rad; an inner-loop phase margin >= {r.phase_margin:g} deg over m_e "
             f"{r.margin_inertia[0]:g}..{r.margin_inertia[1]:g} kg*m^2 (same contacts). The inner loop is the torque "
-            f"loop cut at the measured torque, the DOB observer closed, the impedance loop open. "
+            f"loop cut at the measured torque, {'the DOB observer closed, ' if result.controller == 'dob' else ''}"
+            f"the impedance loop open. "
             + (f"Passivity: k_v <= k_s and Re Z(jw) >= -{r.passivity_damping:g} N*m*s/rad (the output damping "
                f"credited) up to Nyquist." if r.passive else "Passivity not asked for (tuning_passive = false)."))
 
