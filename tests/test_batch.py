@@ -88,6 +88,7 @@ def test_batch_matches_evaluate_check_by_check(seed):
             else:
                 assert b.value[i] == c.value
             assert b.bound[i] == pytest.approx(c.bound, rel=1e-12, abs=0.0) or not np.isfinite(c.bound)
+            assert b.allowance[i] == pytest.approx(c.allowance, rel=1e-12, abs=0.0), (c.id, i)
             if abs(c.value - c.bound) > REL * scale:
                 assert bool(b.ok[i]) == c.ok, (c.id, i, c.value, c.bound)
     assert outcomes == {True, False}, "the sample should hold both passing and failing checks"

@@ -103,6 +103,7 @@ class BatchCheck:
     bound: np.ndarray
     ok: np.ndarray
     kind: str
+    allowance: np.ndarray | float = 0.0  # Check.allowance per design: designed play a build may use up
 
     @property
     def margin(self) -> np.ndarray:
@@ -138,7 +139,7 @@ class _B:
     def __init__(self, n: int):
         self.n, self.checks, self.derived = n, {}, {}
 
-    def check(self, key, value, bound, kind=">=", ok=None, where=None):
+    def check(self, key, value, bound, kind=">=", ok=None, where=None, allowance=0.0):
         value = np.broadcast_to(np.asarray(value, dtype=float), (self.n,)).copy()
         bound = np.broadcast_to(np.asarray(bound, dtype=float), (self.n,)).copy()
         if ok is None:
@@ -148,7 +149,8 @@ class _B:
         ok = np.broadcast_to(ok, (self.n,)).copy()
         if where is not None:  # a check evaluate makes only for some designs: the others pass it
             ok = ok | ~where
-        self.checks[key] = BatchCheck(value, bound, ok, kind)
+        self.checks[key] = BatchCheck(value, bound, ok, kind,
+                                      np.broadcast_to(np.asarray(allowance, dtype=float), (self.n,)).copy())
 
     def derive(self, key, value):
         self.derived[key] = np.broadcast_to(np.asarray(value, dtype=float), (self.n,)).copy()
@@ -184,7 +186,7 @@ def distinct_rows(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _scatter(b: _B, sub: _B, inverse) -> None:
     """Copy a sub-builder's checks and derived values (computed on distinct rows) back to every design."""
     for k, c in sub.checks.items():
-        b.checks[k] = BatchCheck(c.value[inverse], c.bound[inverse], c.ok[inverse], c.kind)
+        b.checks[k] = BatchCheck(c.value[inverse], c.bound[inverse], c.ok[inverse], c.kind, c.allowance[inverse])
     for k, v in sub.derived.items():
         b.derived[k] = v[inverse]
 
@@ -651,7 +653,7 @@ def layout_axial_batch(D, b: _B) -> None:
     module_z1 = wheel_z0 - READ_GAP
     gear_z0 = c + ct + c
     cap_z0 = gear_z0 + D["gearbox.face_width"] + c
-    b.check("layout.gearbox_length", gl, cap_z0 + ct + c + end_wall)
+    b.check("layout.gearbox_length", gl, cap_z0 + ct + c + end_wall, allowance=4 * c)
     b.check("layout.spring_element_length", D["envelope.spring_element_length"],
             bottom_wall + D["encoder.module_axial"] + READ_GAP + CODEWHEEL_THICKNESS + end_wall)
     spring_z = (z_spring + bottom_wall + 2 * f + module_z1) / 2

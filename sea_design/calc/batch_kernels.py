@@ -77,6 +77,20 @@ def _point_seg2(px, py, ax, ay, abx, aby, ab2):
     return dx * dx + dy * dy
 
 
+@njit(cache=True, inline="always")
+def _corners_to_edges2(A, B, nb):
+    """The smallest squared distance of a corner of A to one of B's first nb edges."""
+    NB = B.shape[0]
+    best = math.inf
+    for e in range(nb):
+        ax, ay = B[e, 0], B[e, 1]
+        abx, aby = B[(e + 1) % NB, 0] - ax, B[(e + 1) % NB, 1] - ay
+        ab2 = abx * abx + aby * aby
+        for i in range(A.shape[0]):
+            best = min(best, _point_seg2(A[i, 0], A[i, 1], ax, ay, abx, aby, ab2))
+    return best
+
+
 @njit(cache=True)
 def _crossing_or_nearest2(P, Q, n, m):
     """0 if one of P's first n edges properly crosses one of Q's first m edges, else the smallest squared
@@ -90,20 +104,8 @@ def _crossing_or_nearest2(P, Q, n, m):
             if (_orient(ax, ay, bx, by, cx, cy) * _orient(ax, ay, bx, by, dx, dy) < 0
                     and _orient(cx, cy, dx, dy, ax, ay) * _orient(cx, cy, dx, dy, bx, by) < 0):
                 return 0.0
-    best = math.inf
-    for i in range(n):
-        ax, ay = P[i, 0], P[i, 1]
-        abx, aby = P[(i + 1) % N, 0] - ax, P[(i + 1) % N, 1] - ay
-        ab2 = abx * abx + aby * aby
-        for j in range(M):
-            best = min(best, _point_seg2(Q[j, 0], Q[j, 1], ax, ay, abx, aby, ab2))
-    for j in range(m):
-        ax, ay = Q[j, 0], Q[j, 1]
-        abx, aby = Q[(j + 1) % M, 0] - ax, Q[(j + 1) % M, 1] - ay
-        ab2 = abx * abx + aby * aby
-        for i in range(N):
-            best = min(best, _point_seg2(P[i, 0], P[i, 1], ax, ay, abx, aby, ab2))
-    return best
+    return min(_corners_to_edges2(Q, P, n), _corners_to_edges2(P, Q, m))
+
 
 
 @njit(cache=True)

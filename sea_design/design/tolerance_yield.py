@@ -16,8 +16,7 @@ import numpy as np
 from scipy.stats import norm
 
 from sea_design.calc import batch
-from sea_design.calc.checks import evaluate
-from sea_design.calc.results import allowances, build_verdict
+from sea_design.calc.results import build_verdict
 from sea_design.calc.statistics import wilson_interval
 from sea_design.spec.errors import SpecError
 from sea_design.spec.model import Spec
@@ -114,11 +113,10 @@ def estimate_yield(spec: Spec, tolerances: ToleranceSet | None = None, samples: 
     valid, _ = validate_rows(spec, sampled) if sampled else (np.ones(samples, bool), {})
     res = batch.evaluate_batch(arrays)
     counted = {k: c for k, c in res.checks.items() if k not in ts.exclude}
-    play = dict(allowances(evaluate(spec).checks))  # designed play a build may use up, as `sea study` counts
     ok = valid.copy()
     fails = {}
-    for k, c in counted.items():
-        built = build_verdict(c.value[1:], c.bound[1:], c.kind, play[k])[1] if k in play else c.ok[1:]
+    for k, c in counted.items():  # the nominal design's play a build may use up, as `sea study` counts it
+        built = build_verdict(c.value[1:], c.bound[1:], c.kind, c.allowance[0])[1] if c.allowance[0] > 0 else c.ok[1:]
         ok &= built
         share = float(np.mean(~built & valid))
         if share > 0:

@@ -43,9 +43,10 @@ class BatchResult:
         return len(self.valid)
 
 
-def nominal_layout(spec: Spec) -> tuple[list[str], list[str], list[str]]:
-    """(check ids, their kinds, derived ids) of the nominal spec: the columns of every batch."""
-    ev = evaluate(spec)
+def nominal_layout(spec: Spec, ev=None) -> tuple[list[str], list[str], list[str]]:
+    """(check ids, their kinds, derived ids) of the nominal spec (or its Evaluation ``ev``, if already made):
+    the columns of every batch."""
+    ev = ev or evaluate(spec)
     return [c.id for c in ev.checks], [c.kind for c in ev.checks], list(ev.derived)
 
 

@@ -98,9 +98,10 @@ def make_problem(spec: Spec, tolerances: ToleranceSet, samples: int, seed: int =
             continue
         inputs.append(Input(t.path, t.dist, nominal, t.scale(nominal) if t.dist != "choice" else 0.0, t.values,
                             t.source, t.assumption))
-    return StudyProblem(spec, tuple(inputs), int(samples), int(seed), tuple(nominal_layout(spec)), scenario,
+    ev = evaluate(spec)  # the batch's columns and the checks' allowances, from one evaluation
+    return StudyProblem(spec, tuple(inputs), int(samples), int(seed), tuple(nominal_layout(spec, ev)), scenario,
                         int(chunk or chunk_size(samples)), engine, tuple(tolerances.exclude), tuple(skipped),
-                        allowances(evaluate(spec).checks))
+                        allowances(ev.checks))
 
 
 def draw_chunk(problem: StudyProblem, index: int) -> dict[str, np.ndarray]:
