@@ -151,15 +151,7 @@ def _sigma_fn(t):
         sd = float(np.std(np.asarray(t.values, dtype=float)))
         return lambda v: np.full_like(np.asarray(v, dtype=float), sd)
     k = 1.0 if t.dist == "normal" else 1.0 / math.sqrt(3.0)  # a uniform half-width a has sigma a / sqrt(3)
-
-    def fn(v):
-        v = np.abs(np.asarray(v, dtype=float))
-        if t.above is not None:
-            s = np.where(v > t.above, v * t.above_relative, t.width)
-        else:
-            s = v * t.width if t.relative else np.full_like(v, t.width)
-        return k * s
-    return fn
+    return lambda v: k * np.asarray(t.scale(v), dtype=float)
 
 
 def spread_from(tolerances: ToleranceSet | None, floor: float):

@@ -51,11 +51,14 @@ class Tolerance(BaseModel):
         return draw_values(self.dist, nominal, self.scale(nominal) if self.dist != "choice" else 0.0, self.values,
                            rng, n)
 
-    def scale(self, nominal: float) -> float:
-        """The width (sigma or half-width) in SI units for this nominal value."""
-        if self.above is not None and abs(nominal) > self.above:
-            return abs(nominal) * self.above_relative
-        return abs(nominal) * self.width if self.relative else self.width
+    def scale(self, nominal):
+        """The width (sigma or half-width) in SI units for this nominal value (a float), or for each of an
+        array of nominal values (an array)."""
+        n = np.abs(np.asarray(nominal, dtype=float))
+        width = n * self.width if self.relative else np.full_like(n, self.width)
+        if self.above is not None:
+            width = np.where(n > self.above, n * self.above_relative, width)
+        return float(width) if width.ndim == 0 else width
 
 
 class ToleranceSet(BaseModel):
