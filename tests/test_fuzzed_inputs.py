@@ -35,7 +35,7 @@ def test_a_four_tooth_sun_at_module_0_1_fails_its_checks(write_spec):
     # Was: ValueError (math domain error) in the contact ratio, exit 3.
     path = write_spec(("sun_teeth = 18", "sun_teeth = 4"), ("ring_teeth = 42", "ring_teeth = 28"),
                       ('module = "1.25 mm"', 'module = "0.1 mm"'))
-    code, checks, _ = _check(path)
+    code, checks, text = _check(path)
     assert code == 1
     # The ratio N_i^o = Z_s / (Z_s + Z_r) = 4 / 32 (sun in, carrier out, ring held).
     assert checks["gearbox.ratio_min"]["value"] == pytest.approx(4 / 32, rel=1e-12)
@@ -44,6 +44,16 @@ def test_a_four_tooth_sun_at_module_0_1_fails_its_checks(write_spec):
         c = checks[f"gearbox.tip_thickness_{gear}"]
         assert not c["ok"] and math.isfinite(c["value"]) and c["value"] < c["bound"], gear
     assert {"gearbox.ratio_min", "gearbox.rack_tip", "gearbox.undercut_sun"} <= _failed(checks)
+    # Was: NaN contact ratios. The sun's tip circle m (z + 2) = 0.6 mm less the 0.25 mm print clearance is
+    # 0.35 mm at most, inside its base circle m z cos 20 deg = 0.3759 mm: no involute flank, so no conjugate
+    # contact (ISO 21771's path of contact needs both tips outside their base circles): a contact ratio of 0.
+    assert 0.1 * (4 + 2) - 0.25 < 0.1 * 4 * math.cos(math.radians(20))
+    for pair in ("sun_planet", "planet_ring"):
+        c = checks[f"gearbox.contact_ratio_{pair}"]
+        assert c["value"] == 0.0 and not c["ok"], pair
+    for tip in ("sun", "planet", "ring"):
+        assert math.isfinite(checks[f"gearbox.involute_interference_{tip}_tip"]["value"]), tip
+    assert " nan " not in text.lower() and "+nan" not in text.lower()
 
 
 @pytest.mark.parametrize("free_length", ["1 mm", "5 mm"])

@@ -26,7 +26,9 @@ from sea_design.calc.planetary import (
     mesh_force,
     output_backlash,
     printed_contact_ratios,
+    printed_tip_diameters,
     printed_tip_thickness,
+    tip_inside_base,
 )
 from sea_design.calc.results import (  # noqa: F401 (re-exported)
     BatchEvaluation,
@@ -287,10 +289,23 @@ def _printed_mesh(A: ArraySpec, b: Checks, t, has):
              applies=has)
     b.derive("gearbox.contact_ratio_planet_ring", eps_pr, "1", "transverse contact ratio, planet-ring, printed tips",
              applies=has)
+    inside = tip_inside_base(t, delta)
+    tips = printed_tip_diameters(t, delta)
+
+    def no_flank(pair):
+        def detail(i):
+            gone = [f"{w} printed tip {_at(tips[w], i) * 1e3:.4f} mm inside its base circle "
+                    f"{_at(t.d_b[w], i) * 1e3:.4f} mm" for w in pair if bool(_at(inside[w], i))]
+            if gone:
+                return "; ".join(gone) + ": no involute flank, no conjugate contact"
+            eps = eps_sp if pair[0] == "sun" else eps_pr
+            return "the printed tips do not overlap along the line of action: no contact" if _at(eps, i) <= 0 else ""
+        return detail
+
     b.check("gearbox.contact_ratio_sun_planet", eps_sp, MIN_CONTACT_RATIO, "1", "contact ratio sun-planet (printed tips)",
-            applies=has)
+            applies=has, detail=no_flank(("sun", "planet")))
     b.check("gearbox.contact_ratio_planet_ring", eps_pr, MIN_CONTACT_RATIO, "1", "contact ratio planet-ring (printed tips)",
-            applies=has)
+            applies=has, detail=no_flank(("planet", "ring")))
     # Involute interference: each printed tip must end contact where the other gear's involute starts
     # (its generated form circle), not below it.
     for w in ("sun", "planet"):

@@ -253,14 +253,33 @@ def printed_tip_thickness(train: GearTrain, which: str, delta):
 
 
 def printed_contact_ratios(train: GearTrain, delta):
-    """Transverse contact ratios (sun-planet, planet-ring) with the printed tip circles, [-]."""
+    """Transverse contact ratios (sun-planet, planet-ring) with the printed tip circles, [-].
+
+    A printed tip on or inside its base circle leaves the tooth no involute flank: the pair has no conjugate
+    contact, and its contact ratio is 0 (not the NaN of the square root; see :func:`tip_inside_base`); so is
+    a pair whose tips do not overlap along the line of action (a negative path of contact).
+    """
     d_a = printed_tip_diameters(train, delta)
     m, a = train.m, train.alpha
-    eps_sp = gears.contact_ratio_external(d_a["sun"], train.d_b["sun"], d_a["planet"], train.d_b["planet"],
-                                          train.a_sp, train.alpha_w_sp, m, a)
-    eps_pr = gears.contact_ratio_internal(d_a["planet"], train.d_b["planet"], d_a["ring"], train.d_b["ring"],
-                                          train.a_pr, train.alpha_w_pr, m, a)
-    return eps_sp, eps_pr
+    inside = tip_inside_base(train, delta)
+    with np.errstate(invalid="ignore"):
+        eps_sp = gears.contact_ratio_external(d_a["sun"], train.d_b["sun"], d_a["planet"], train.d_b["planet"],
+                                              train.a_sp, train.alpha_w_sp, m, a)
+        eps_pr = gears.contact_ratio_internal(d_a["planet"], train.d_b["planet"], d_a["ring"], train.d_b["ring"],
+                                              train.a_pr, train.alpha_w_pr, m, a)
+    # Tips that do not overlap along the line of action give a negative path of contact: no contact either.
+    return (np.where(inside["sun"] | inside["planet"], 0.0, np.maximum(eps_sp, 0.0)),
+            np.where(inside["planet"] | inside["ring"], 0.0, np.maximum(eps_pr, 0.0)))
+
+
+def tip_inside_base(train: GearTrain, delta) -> dict:
+    """For each gear, whether its printed tip circle lies on or inside its base circle (no involute flank).
+
+    The ring is internal: its teeth point inwards, so its involute lies outside the base circle and its tip
+    circle must be larger than the base circle too.
+    """
+    d_a = printed_tip_diameters(train, delta)
+    return {w: np.asarray(d_a[w] <= train.d_b[w]) for w in ("sun", "planet", "ring")}
 
 
 def form_diameter(train: GearTrain, which: str):
@@ -281,14 +300,14 @@ def involute_interference(train: GearTrain, delta) -> dict:
     roll_f = {w: np.nan_to_num(gears.line_of_action_reach(form_diameter(train, w), train.d_b[w]))
               for w in ("sun", "planet")}
     path = train.a_sp * np.sin(train.alpha_w_sp)
-    out = {tip: (gears.line_of_action_reach(d_pr[tip], train.d_b[tip]), path - roll_f[other])
-           for tip, other in (("sun", "planet"), ("planet", "sun"))}
-    out["ring"] = (gears.line_of_action_reach(d_pr["ring"], train.d_b["ring"]),
-                   train.a_pr * np.sin(train.alpha_w_pr) + roll_f["planet"])
+    # A tip inside its base circle has no involute: it reaches no distance along the line of action (0, not NaN).
+    reach = {w: np.nan_to_num(gears.line_of_action_reach(d_pr[w], train.d_b[w])) for w in ("sun", "planet", "ring")}
+    out = {tip: (reach[tip], path - roll_f[other]) for tip, other in (("sun", "planet"), ("planet", "sun"))}
+    out["ring"] = (reach["ring"], train.a_pr * np.sin(train.alpha_w_pr) + roll_f["planet"])
     return out
 
 
 __all__ = ["GearTrain", "backlash_thinning", "form_diameter", "gear_train", "internal_tip_clearance",
            "involute_interference", "mesh_force", "output_backlash", "printed_contact_ratios",
-           "printed_tip_diameters", "printed_tip_thickness", "ring_tip_thickness", "tip_shortening",
+           "printed_tip_diameters", "printed_tip_thickness", "ring_tip_thickness", "tip_inside_base", "tip_shortening",
            "tip_thickness", "trochoid_rows"]
