@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from sea_design.spec import SpecError, load_spec, reference_spec_path
@@ -43,3 +45,17 @@ def test_spec_table_round_trips_into_a_spec(reference_dict):
         spec = spec_from_dict(data)
         assert spec.motor.rated_torque == pytest.approx(m.rated_torque, rel=1e-5)
         assert spec.motor.velocity_bandwidth == pytest.approx(m.velocity_bandwidth, rel=1e-5)
+
+
+def test_a_misspelt_catalogue_key_gets_the_catalogue_s_own_suggestion(tmp_path):
+    # The catalogue's keys are not a spec's: a typo in a motor entry is matched against the catalogue entry's
+    # fields (the Catalogue model), not the spec's [motor] section, which has no 'reconstructed'.
+    from sea_design.spec.catalogue import MOTORS_PATH, load_catalogue
+
+    text = Path(MOTORS_PATH).read_text(encoding="utf-8").replace("\nreconstructed =", "\nreconstructd =", 1)
+    path = tmp_path / "motors.toml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(SpecError) as err:
+        load_catalogue(path)
+    message = str(err.value)
+    assert "reconstructd" in message and "did you mean 'reconstructed'" in message, message

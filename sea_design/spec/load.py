@@ -70,7 +70,7 @@ def read_data_file(path: str | Path, model: type[BaseModel], what: str) -> Any:
     try:
         return model.model_validate(data)
     except ValidationError as err:
-        raise SpecError(format_validation_error(err, str(p))) from None
+        raise SpecError(format_validation_error(err, str(p), model)) from None
 
 
 def read_json(path: Path, missing: str) -> Any:
