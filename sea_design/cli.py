@@ -415,6 +415,8 @@ def mesh(
                        + (f"  ({sliced['summary']})" if sliced.get("summary") else ""))
         for c in cad_checks:
             typer.echo(f"  {'pass' if c.ok else 'FAIL'} {c.id}: {c.text}")
+        for w in manifest["print"].get("warnings", []):  # FDM supports: counted, not a failed check
+            typer.echo(f"  warn {w['id']}: {w['text']}")
     ok = not bad and all(p["watertight"] for p in manifest["parts"]) and all(c.ok for c in cad_checks)
     raise typer.Exit(code=0 if ok else 1)
 

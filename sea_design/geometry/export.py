@@ -423,6 +423,8 @@ def write_print_set(cad, ps, folder: Path, cache: PackageCache | None = None) ->
     """``plate-N.3mf`` (every copy on the bed, one object per part with an item per copy) and ``<part>.3mf``
     (one copy laid on its face at the bed's origin); returns the manifest's ``print`` entry. ``cache`` holds
     the meshes other files of the folder already wrote."""
+    from sea_design.geometry import printing
+
     folder.mkdir(parents=True, exist_ok=True)
     cache = PackageCache() if cache is None else cache
     on_bed = {name: printing_vertices(cad.parts[name], o.matrix) for name, o in ps.orientations.items()}
@@ -445,12 +447,18 @@ def write_print_set(cad, ps, folder: Path, cache: PackageCache | None = None) ->
                        "placements": [{"part": pl.part, "copy": pl.copy, "x_mm": round(float(pl.matrix[0, 3]), 3),
                                        "y_mm": round(float(pl.matrix[1, 3]), 3), "turned_90": pl.turned}
                                       for pl in plate]})
-    return {"process": ps.process, "bed_mm": [round(x, 3) for x in ps.bed_mm], "spacing_mm": ps.spacing_mm,
-            "orientation_rule": ps.rule, "plates": plates,
-            "parts": {n: {"file": f"print/{n}.3mf", "quantity": o.quantity, "down_normal": np.round(o.down, 4).tolist(),
-                          "size_mm": np.round(o.size, 3).tolist(), "bed_contact_mm2": round(o.contact_mm2, 2),
-                          "overhang_45_mm2": round(o.overhang_mm2, 2)} for n, o in ps.orientations.items()},
-            "unplaced": list(ps.unplaced)}
+    entry = {"process": ps.process, "bed_mm": [round(x, 3) for x in ps.bed_mm], "spacing_mm": ps.spacing_mm,
+             "orientation_rule": ps.rule, "plates": plates,
+             "parts": {n: {"file": f"print/{n}.3mf", "quantity": o.quantity, "down_normal": np.round(o.down, 4).tolist(),
+                           "size_mm": np.round(o.size, 3).tolist(), "bed_contact_mm2": round(o.contact_mm2, 2),
+                           "overhang_45_mm2": round(o.overhang_mm2, 2)} for n, o in ps.orientations.items()},
+             "unplaced": list(ps.unplaced)}
+    if ps.process == "fdm":  # what needs support, and what is printed without it (bridges, the first layer)
+        for n, o in ps.orientations.items():
+            entry["parts"][n].update({"support_mm2": round(o.support_mm2, 2), "without_support": o.support_free})
+        entry["support_area_mm2"] = round(sum(o.support_mm2 * o.quantity for o in ps.orientations.values()), 2)
+        entry["warnings"] = printing.support_warnings(ps)
+    return entry
 
 
 def printing_vertices(part, matrix) -> np.ndarray:

@@ -35,6 +35,17 @@ OVERHANG_DEG = 45.0
 STABLE_FRACTION = 0.1
 #: Downward faces closer than this to the lowest point lie on the bed [mm].
 BED_TOL_MM = 1e-3
+#: FDM: the longest span laid as a bridge without support [mm]. FDM design tables give 10 mm for an unsupported
+#: horizontal bridge before it sags (e.g. my3dpm's FDM/FFF design table; 3D Hubs' FDM guidelines say the same), and
+#: PrusaSlicer does not support bridges by default (``dont_support_bridges = 1``, its bridge detection lays them).
+BRIDGE_MM = 10.0
+#: FDM: the anchored edges of a bridge lie within this fraction of its span from either side of it.
+ANCHOR_FRACTION = 0.25
+#: How FDM support is counted, in words (the print set's rule, the manifest, the report).
+SUPPORT_RULE = (f"support counted under faces steeper than {OVERHANG_DEG:g} deg off the horizontal, except those "
+                f"within one layer of the bed, regions within half an extrusion line of the layer below, and bridges "
+                f"(held on two sides, at most {BRIDGE_MM:g} mm across: FDM design tables' unsupported bridge span; "
+                "PrusaSlicer does not support bridges by default)")
 
 
 @dataclass
@@ -48,6 +59,10 @@ class Orientation:
     contact_mm2: float  # area of the part's faces on the bed
     overhang_mm2: float  # downward area steeper than OVERHANG_DEG, off the bed
     quantity: int
+    #: FDM: the part of overhang_mm2 that needs support (not a bridge, not in the first layer), and what is not
+    #: counted: {"first_layer": mm^2, "bridged": mm^2, "widest_bridge_mm": mm}. Zero and empty for MJF and SLA.
+    support_mm2: float = 0.0
+    support_free: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -89,6 +104,109 @@ def surface_stats(mesh, R: np.ndarray) -> tuple[float, float, float]:
     return float(area[on_bed].sum()), float(area[steep & ~on_bed].sum()), float(z.max() - z0)
 
 
+def support_area(mesh, R: np.ndarray, layer_mm: float, line_mm: float) -> tuple[float, dict]:
+    """FDM: the area of a mesh turned by R that needs support [mm^2], and the downward area that does not.
+
+    Of the faces that face down steeper than OVERHANG_DEG, off the bed (as :func:`surface_stats` counts them):
+
+    - those within one layer (``layer_mm``) of the bed are laid in the first layer, on the bed;
+    - each connected region of the others is measured across: the smallest width of its outline seen from
+      above, or, where smaller, twice its area seen from above over its outline's length (the width of a ring
+      or of a strip bent round). A region no wider than half an extrusion line (``line_mm``) is held by the
+      line laid over its edge (half of it rests on the layer below);
+    - a region at most BRIDGE_MM across is a bridge where it is held on two sides. An edge of its outline is
+      held where the face beyond it runs down from the edge (a wall or a slope below it). A region with one
+      outline (a slot's ceiling, a horizontal bore's top) is held on two sides where held edges lie within
+      ANCHOR_FRACTION of its width from both sides across it; one with several outlines (a ring-shaped roof)
+      where at least two of them are held over half their length. A ledge held along one side only, a ring
+      held inside or outside only, is not a bridge;
+    - the rest needs support.
+
+    Returns (support area, {"first_layer": mm^2, "bridged": mm^2, "widest_bridge_mm": mm}) [mm^2].
+    """
+    from sea_design.geometry.meshes import _components, _shared_edges
+
+    v = np.asarray(mesh.vertices, float) @ np.asarray(R, float).T
+    faces = np.asarray(mesh.faces)
+    nz = np.asarray(mesh.face_normals, float) @ R[2]
+    area = np.asarray(mesh.area_faces, float)
+    fz = v[faces, 2]
+    z0 = v[:, 2].min()
+    on_bed = (fz <= z0 + BED_TOL_MM).all(axis=1) & (nz < -0.999)
+    steep = (nz < -math.sin(math.radians(OVERHANG_DEG))) & ~on_bed
+    first = steep & (fz.max(axis=1) <= z0 + layer_mm + BED_TOL_MM)
+    rest = steep & ~first
+    a, b = _shared_edges(faces)
+    fa, fb = a // 3, b // 3
+    label = _components(len(faces), np.stack([fa, fb], axis=1)[rest[fa] & rest[fb]])
+    outline = _outlines(v, faces, a, fa, fb, rest, label)
+    support, bridged, widest = 0.0, 0.0, 0.0
+    for region in np.unique(label[rest]):
+        members = rest & (label == region)
+        on = outline["label"] == region
+        seen = float((area[members] * -nz[members]).sum())
+        perimeter = float(outline["length"][on].sum())
+        hull_width, u, lo, hi = _min_width(v[faces[members]].reshape((-1, 3))[:, :2])
+        width = min(hull_width, 2 * seen / perimeter) if perimeter > 0 else hull_width
+        held = outline["held"][on]
+        loops = outline["loop"][on]
+        held_loops = sum(float(outline["length"][on][held & (loops == k)].sum())
+                         >= 0.5 * float(outline["length"][on][loops == k].sum()) for k in np.unique(loops))
+        s = outline["xy"][on][held] @ u
+        across = (len(np.unique(loops)) == 1 and len(s) > 0 and s.min() <= lo + ANCHOR_FRACTION * hull_width
+                  and s.max() >= hi - ANCHOR_FRACTION * hull_width)
+        if width <= line_mm / 2 or (width <= BRIDGE_MM and (across or held_loops >= 2)):
+            bridged += float(area[members].sum())
+            widest = max(widest, width)
+        else:
+            support += float(area[members].sum())
+    return support, {"first_layer": round(float(area[first].sum()), 2), "bridged": round(bridged, 2),
+                     "widest_bridge_mm": round(widest, 3)}
+
+
+def _outlines(v, faces, a, fa, fb, inside_set, label) -> dict:
+    """The outline edges of the regions of ``inside_set`` (faces labelled by ``label``): for each edge between
+    a face of a region and a face outside it, the region, its middle seen from above, its length seen from
+    above, its closed outline (loop id) and whether the face beyond it runs down from it (held)."""
+    from sea_design.geometry.meshes import _components
+
+    ends = faces[:, [0, 1, 1, 2, 2, 0]].reshape((-1, 2))[a]
+    mid = (v[ends[:, 0]] + v[ends[:, 1]]) / 2
+    length = np.hypot(*(v[ends[:, 1]] - v[ends[:, 0]])[:, :2].T)
+    centroid_z = v[faces].mean(axis=1)[:, 2]
+    parts = {"label": [], "xy": [], "length": [], "held": [], "ends": []}
+    for inside, outside in ((fa, fb), (fb, fa)):
+        edge = inside_set[inside] & ~inside_set[outside]
+        parts["label"].append(label[inside[edge]])
+        parts["xy"].append(mid[edge, :2])
+        parts["length"].append(length[edge])
+        parts["held"].append(centroid_z[outside[edge]] < mid[edge, 2] - BED_TOL_MM)
+        parts["ends"].append(ends[edge])
+    out = {k: np.concatenate(x) for k, x in parts.items()}
+    out["loop"] = _components(len(v), out.pop("ends"))[np.concatenate(parts["ends"])[:, 0]] if len(out["label"]) \
+        else np.zeros(0, np.int64)
+    return out
+
+
+def _min_width(points: np.ndarray) -> tuple[float, np.ndarray, float, float]:
+    """(smallest width, the unit direction across it, lowest and highest projection on it) of planar points'
+    convex hull (rotating calipers over the hull's edges); width 0 for points on a line."""
+    from sea_design.geometry.parts import _m3
+
+    polys = _m3().CrossSection.hull_points(np.asarray(points, np.float64)).to_polygons()
+    hull = np.asarray(max(polys, key=len), np.float64) if polys else np.zeros((0, 2))
+    if len(hull) < 3:
+        return 0.0, np.array([1.0, 0.0]), 0.0, 0.0
+    edges = np.roll(hull, -1, axis=0) - hull
+    length = np.hypot(edges[:, 0], edges[:, 1])
+    keep = length > 1e-10
+    normals = np.column_stack([-edges[keep, 1], edges[keep, 0]]) / length[keep, None]
+    proj = normals @ hull.T
+    widths = proj.max(axis=1) - proj.min(axis=1)
+    k = int(np.argmin(widths))
+    return float(widths[k]), normals[k], float(proj[k].min()), float(proj[k].max())
+
+
 def _candidates(part, limit: int = 12) -> list[np.ndarray]:
     """Outward normals of the largest flat faces of the convex hull (a part can only rest on those), and the axes."""
     normals = list(hull_facets(part.solid)[0][:limit])
@@ -100,11 +218,13 @@ def _candidates(part, limit: int = 12) -> list[np.ndarray]:
     return out
 
 
-def orient(part, process: str) -> Orientation:
+def orient(part, process: str, layer_mm: float = 0.2, line_mm: float = 0.45) -> Orientation:
     """Lay a part on its best face for the process.
 
     MJF (powder bed, no supports): the largest flat face on the bed, then the lowest height.
-    SLA and FDM: the least downward area steeper than 45 degrees off the bed, then the largest face on
+    SLA: the least downward area steeper than 45 degrees off the bed, then the largest face on the bed.
+    FDM: the least area that needs support (:func:`support_area`, with the layer height ``layer_mm`` and the
+    extrusion line ``line_mm``), then the least downward area steeper than 45 degrees, then the largest face on
     the bed. Candidates are the convex hull's flat faces and the six axis directions, of which only those
     whose face on the bed has STABLE_FRACTION of the largest one's area count; of equal candidates, the
     first (the hull's larger faces, then the face down in the part's own frame). The part is then turned
@@ -115,12 +235,16 @@ def orient(part, process: str) -> Orientation:
     for n in _candidates(part):
         R = align_vectors(n, [0.0, 0.0, -1.0])
         contact, overhang, height = surface_stats(mesh, R)
-        options.append((n, R, contact, overhang, height))
+        options.append([n, R, contact, overhang, height, 0.0, {}])
     largest = max(o[2] for o in options)
     stable = [o for o in options if o[2] >= STABLE_FRACTION * largest]  # never on an edge or a corner
-    key = ((lambda o: (-round(o[2], 1), round(o[4], 3))) if process == "mjf"
-           else (lambda o: (round(o[3], 1), -round(o[2], 1), round(o[4], 3))))
-    n, R, contact, overhang, _ = min(stable, key=key)
+    if process == "fdm":
+        for o in stable:
+            o[5], o[6] = support_area(mesh, o[1], layer_mm, line_mm)
+    key = {"mjf": lambda o: (-round(o[2], 1), round(o[4], 3)),
+           "sla": lambda o: (round(o[3], 1), -round(o[2], 1), round(o[4], 3)),
+           "fdm": lambda o: (round(o[5], 1), round(o[3], 1), -round(o[2], 1), round(o[4], 3))}[process]
+    n, R, contact, overhang, _, support, free = min(stable, key=key)
     v = np.asarray(mesh.vertices, float) @ R.T
     Rz = np.eye(3)
     Rz[:2, :2] = footprint_rotation(v[:, :2])
@@ -129,7 +253,7 @@ def orient(part, process: str) -> Orientation:
     v = np.asarray(mesh.vertices, float) @ M[:3, :3].T
     M[:3, 3] = -v.min(axis=0)
     size = v.max(axis=0) - v.min(axis=0)
-    return Orientation(part.name, M, n, size, contact, overhang, int(part.info.get("count", 1)))
+    return Orientation(part.name, M, n, size, contact, overhang, int(part.info.get("count", 1)), support, free)
 
 
 def _quarter_turn(size) -> np.ndarray:
@@ -205,10 +329,13 @@ def plan(cad, section=None) -> PrintSet:
         section = cad.module.spec.print
     s = _print_section(section)
     bed = (s.bed_x * 1e3, s.bed_y * 1e3, s.bed_z * 1e3)
-    orientations = {n: orient(p, s.process) for n, p in cad.parts.items() if p.printed}
+    layer, line = s.layer_height * 1e3, min_feature_mm(s)[0]
+    orientations = {n: orient(p, s.process, layer, line) for n, p in cad.parts.items() if p.printed}
     plates, unplaced = pack(orientations, bed, s.spacing * 1e3)
-    rule = ("largest flat face on the bed, then least height (powder bed: no supports)" if s.process == "mjf" else
-            f"least downward area steeper than {OVERHANG_DEG:g} deg off the bed, then largest face on the bed")
+    rule = {"mjf": "largest flat face on the bed, then least height (powder bed: no supports)",
+            "sla": f"least downward area steeper than {OVERHANG_DEG:g} deg off the bed, then largest face on the bed",
+            "fdm": f"least area that needs support, then least downward area steeper than {OVERHANG_DEG:g} deg, then "
+                   f"largest face on the bed; {SUPPORT_RULE}"}[s.process]
     return PrintSet(s.process, bed, s.spacing * 1e3, rule, orientations, plates, unplaced, s)
 
 
@@ -287,9 +414,27 @@ def gear_dimensions(cad) -> dict:
     return out
 
 
+def support_warnings(ps: PrintSet) -> list[dict]:
+    """FDM: one warning per part that no orientation lays without support, with its support area (the print
+    set counts it; a part on supports still prints, so it is not a failed check). Empty for MJF and SLA."""
+    if ps.process != "fdm":
+        return []
+    out = []
+    for name, o in ps.orientations.items():
+        if o.support_mm2 > 0:
+            out.append({"id": f"print.supports_{name}", "part": name, "support_mm2": round(o.support_mm2, 1),
+                        "copies": o.quantity,
+                        "text": f"{name} on its best face needs supports under {o.support_mm2:.1f} mm^2 (of "
+                                f"{o.overhang_mm2:.1f} mm^2 facing down steeper than {OVERHANG_DEG:g} deg; "
+                                f"{o.support_free.get('bridged', 0):.1f} mm^2 bridged, "
+                                f"{o.support_free.get('first_layer', 0):.1f} mm^2 in the first layer)"})
+    return out
+
+
 def print_checks(cad, ps: PrintSet):
     """Process checks of the print set, as Check / Derived objects: tip lands against the process's
-    minimum feature, every part on the bed, and for FDM each part's overhang beyond 45 degrees."""
+    minimum feature and every part on the bed; for FDM the area printed on supports (a Derived figure, and a
+    warning per part in :func:`support_warnings`, not a failed check)."""
     from sea_design.calc.results import Check, Derived
 
     checks, derived = [], {}
@@ -304,11 +449,9 @@ def print_checks(cad, ps: PrintSet):
                         f"every printed part fits the {ps.bed_mm[0]:g} x {ps.bed_mm[1]:g} x {ps.bed_mm[2]:g} mm bed"
                         if not ps.unplaced else f"larger than the bed: {', '.join(ps.unplaced)}", "<="))
     if ps.process == "fdm":
-        for name, o in ps.orientations.items():
-            checks.append(Check(f"print.overhang_{name}", o.overhang_mm2 <= 0.0, o.overhang_mm2 * 1e-6, 0.0, "m^2",
-                                f"{name} on its best face: {o.overhang_mm2:.1f} mm^2 faces down steeper than "
-                                f"{OVERHANG_DEG:g} deg off the bed: "
-                                + ("needs no support" if o.overhang_mm2 <= 0 else "needs supports"), "<=", "mm^2"))
+        area = sum(o.support_mm2 * o.quantity for o in ps.orientations.values())
+        derived["print.support_area"] = Derived(area * 1e-6, "m^2", "FDM area printed on supports, every copy "
+                                                f"counted ({SUPPORT_RULE})")
     derived["print.plates"] = Derived(float(len(ps.plates)), "1", f"{ps.process.upper()} plates for one module")
     copies = sum(o.quantity for o in ps.orientations.values())
     derived["print.copies"] = Derived(float(copies), "1", "printed parts per module, every copy counted")
@@ -321,21 +464,84 @@ REPAIR_KEYS = ("degenerate_facets", "edges_fixed", "facets_removed", "facets_rev
                "open_edges", "facets_added")
 
 
-def slicer_profile(ps: PrintSet, section=None) -> str:
-    """A minimal PrusaSlicer profile (.ini): the spec's bed, nozzle and layer, PA12-like filament density, 15 % infill.
+#: Where Debian's prusa-slicer keeps the profiles PrusaSlicer ships (its vendor bundles).
+VENDOR_BUNDLES = (Path("/usr/share/PrusaSlicer/profiles/PrusaResearch.ini"),
+                  Path("/usr/share/prusa-slicer/profiles/PrusaResearch.ini"))
+#: FDM with a 0.4 mm nozzle and 0.2 mm layers: the stock Prusa profiles PrusaSlicer ships for that printer
+#: (printer, print, filament presets of PrusaResearch.ini), each resolved through its ``inherits`` chain.
+STOCK_FDM = (("printer", "Original Prusa i3 MK3S & MK3S+"), ("print", "0.20mm QUALITY @MK3"),
+             ("filament", "Generic PETG"))
+#: Preset keys that describe the preset, not the print (the command line would refuse them).
+PRESET_ONLY = ("inherits", "renamed_from", "compatible_printers_condition", "compatible_prints_condition",
+               "compatible_printers", "compatible_prints", "alias", "printer_model", "printer_variant",
+               "default_print_profile", "default_filament_profile", "thumbnails")
 
-    For MJF and SLA plates it gives a filament printer's estimate on the same bed (what a slicer accepts,
-    and an order of magnitude for time and material), not the service's own figures.
+
+def stock_profile(bundle: Path, presets=STOCK_FDM) -> dict[str, str]:
+    """The settings of PrusaSlicer's stock presets (kind, name) of a vendor bundle, each resolved through its
+    ``inherits`` chain (parents in order, then its own keys), printer, print and filament merged."""
+    import configparser
+
+    cp = configparser.RawConfigParser(strict=False, interpolation=None, delimiters=("=",))
+    cp.optionxform = str
+    cp.read(bundle, encoding="utf-8")
+
+    def resolve(kind, name):
+        own = dict(cp[f"{kind}:{name}"])
+        out = {}
+        for parent in (p.strip().strip('"') for p in own.get("inherits", "").split(";")):
+            if parent:
+                out.update(resolve(kind, parent))
+        out.update(own)
+        return out
+
+    merged = {}
+    for kind, name in presets:
+        merged.update(resolve(kind, name))
+    return {k: v for k, v in merged.items() if k not in PRESET_ONLY}
+
+
+def _vendor_bundle() -> Path | None:
+    return next((p for p in VENDOR_BUNDLES if p.exists()), None)
+
+
+def slicer_profile(ps: PrintSet, section=None, supports: bool = False) -> str:
+    """A PrusaSlicer profile (.ini) for the print set's plates, on the spec's bed.
+
+    FDM with a 0.4 mm nozzle and 0.2 mm layers, where PrusaSlicer's profiles are installed: its stock Original
+    Prusa i3 MK3S preset with "0.20mm QUALITY @MK3" and "Generic PETG" (:data:`STOCK_FDM`), on the spec's bed,
+    with supports on (PrusaSlicer's automatic supports, bridges not supported) when ``supports``. Otherwise a
+    minimal profile over PrusaSlicer's defaults: the spec's bed, nozzle and layer, PA12-like filament density,
+    15 % infill; for MJF and SLA plates that is a filament printer's estimate on the same bed (what a slicer
+    accepts, and an order of magnitude for time and material), not the service's own figures.
     """
     s = _print_section(section if section is not None else ps.section)
     bx, by, bz = ps.bed_mm
     nozzle = s.nozzle * 1e3
     layer = min(s.layer_height * 1e3, 0.75 * nozzle)
-    return "\n".join([
-        f"bed_shape = 0x0,{bx:g}x0,{bx:g}x{by:g},0x{by:g}", f"max_print_height = {bz:g}",
+    bed = [f"bed_shape = 0x0,{bx:g}x0,{bx:g}x{by:g},0x{by:g}", f"max_print_height = {bz:g}"]
+    bundle = _vendor_bundle()
+    if ps.process == "fdm" and bundle is not None and math.isclose(nozzle, 0.4) and math.isclose(layer, 0.2):
+        stock = stock_profile(bundle)
+        stock.update(dict(line.split(" = ", 1) for line in bed))
+        stock["support_material"] = "1" if supports else "0"
+        return "\n".join(f"{k} = {v}" for k, v in stock.items()) + "\n"
+    return "\n".join(bed + [
         f"nozzle_diameter = {nozzle:g}", f"layer_height = {layer:g}", f"first_layer_height = {layer:g}",
         "filament_diameter = 1.75", "filament_density = 1.01", "filament_type = PA", "perimeters = 2",
-        "fill_density = 15%", "support_material = 0", "gcode_flavor = marlin2", "complete_objects = 0", ""])
+        "fill_density = 15%", f"support_material = {1 if supports else 0}", "gcode_flavor = marlin2",
+        "complete_objects = 0", ""])
+
+
+def profile_name(ps: PrintSet, section=None) -> str:
+    """What :func:`slicer_profile` slices with, in words (the report's and the manifest's note)."""
+    s = _print_section(section if section is not None else ps.section)
+    if (ps.process == "fdm" and _vendor_bundle() is not None and math.isclose(s.nozzle * 1e3, 0.4)
+            and math.isclose(min(s.layer_height, 0.75 * s.nozzle) * 1e3, 0.2)):
+        return ("PrusaSlicer's stock " + " / ".join(name for _, name in STOCK_FDM)
+                + " presets on the spec's bed, supports on for the plates whose parts need them")
+    return (f"PrusaSlicer's defaults with the spec's {s.nozzle * 1e3:g} mm nozzle and {s.layer_height * 1e3:g} mm "
+            "layers, 2 perimeters, 15 % infill, PA filament (1.01 g/cm^3)")
 
 
 def _run(args, timeout):
@@ -380,9 +586,21 @@ def _seconds(text: str) -> float:
 
 
 def slice_all(folder: Path, ps: PrintSet, section=None) -> dict:
-    """Slice every ``plate-N.3mf`` in ``folder``; a missing PrusaSlicer gives ``{"skipped": reason}``."""
+    """Slice every ``plate-N.3mf`` in ``folder``; a missing PrusaSlicer gives ``{"skipped": reason}``.
+
+    A plate with a part that needs supports (FDM: ``support_mm2`` > 0) is sliced with supports on
+    (``prusa-slicer-supports.ini``), the others without (``prusa-slicer.ini``).
+    """
     if shutil.which(PRUSA_SLICER) is None:
         return {"skipped": "prusa-slicer is not installed (Debian: apt-get install prusa-slicer)"}
-    profile = Path(folder) / "prusa-slicer.ini"
-    profile.write_text(slicer_profile(ps, section))
-    return {f"plate-{k}": slice_plate(Path(folder) / f"plate-{k}.3mf", profile) for k in range(1, len(ps.plates) + 1)}
+    profiles = {}
+    out = {}
+    for k in range(1, len(ps.plates) + 1):
+        supports = any(ps.orientations[pl.part].support_mm2 > 0 for pl in ps.plates[k - 1] if pl.part in ps.orientations)
+        if supports not in profiles:
+            profiles[supports] = Path(folder) / ("prusa-slicer-supports.ini" if supports else "prusa-slicer.ini")
+            profiles[supports].write_text(slicer_profile(ps, section, supports))
+        out[f"plate-{k}"] = slice_plate(Path(folder) / f"plate-{k}.3mf", profiles[supports])
+        if ps.process == "fdm":
+            out[f"plate-{k}"]["supports"] = supports
+    return out
