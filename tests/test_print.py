@@ -152,7 +152,7 @@ def test_printed_gear_dimensions(reference):
     assert {p: d["printed"]["teeth_measured"] for p, d in dims.items()} == teeth
 
 
-def test_fdm_checks_name_the_nozzle_and_the_overhangs(fdm):
+def test_fdm_checks_name_the_nozzle_and_count_the_supports(fdm):
     spec, cad, ps = fdm
     checks, derived = printing.print_checks(cad, ps)
     by_id = {c.id: c for c in checks}
@@ -160,13 +160,14 @@ def test_fdm_checks_name_the_nozzle_and_the_overhangs(fdm):
     land = by_id["print.tip_land_planet"]
     assert not land.ok and land.bound == pytest.approx(0.45e-3) and "nozzle" in land.text
     assert by_id["print.tip_land_sun"].ok
-    assert {f"print.overhang_{n}" for n in ps.orientations} <= set(by_id)
-    # Issue 16: carrier and both housings keep 1,000-4,200 mm^2 beyond 45 deg; the gears and the plate none.
-    for name in ("carrier", "gearbox_housing", "ground_housing"):
-        c = by_id[f"print.overhang_{name}"]
-        assert not c.ok and 500 <= c.value * 1e6 <= 4200 and "needs supports" in c.text, c.text
-    for name in ("sun", "planet", "mounting_plate"):
-        assert by_id[f"print.overhang_{name}"].ok
+    assert not [i for i in by_id if i.startswith("print.overhang")]  # supports: counted and warned, not failed
+    # Issue 16: carrier and both housings keep 500-4,200 mm^2 that needs support; the gears and the plate none.
+    warned = {w["part"]: w for w in printing.support_warnings(ps)}
+    assert set(warned) == {"carrier", "gearbox_housing", "ground_housing"}
+    for name, w in warned.items():
+        assert 500 <= w["support_mm2"] <= 4200 and "needs supports" in w["text"], w
+    total = sum(o.support_mm2 * o.quantity for o in ps.orientations.values())
+    assert derived["print.support_area"].value == pytest.approx(total * 1e-6)
     assert derived["print.plates"].value == 4 and derived["print.copies"].value == 10
 
 

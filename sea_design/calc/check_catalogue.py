@@ -218,9 +218,6 @@ CATALOGUE: tuple[CheckDoc, ...] = (
              "extrusion width", ("sea_design.geometry.printing.print_checks",), "Print set"),
     CheckDoc("print.fits_bed", "printed parts larger than the bed", "<= 0", "print.bed_x, bed_y, bed_z",
              ("sea_design.geometry.printing.print_checks",), "Print set"),
-    CheckDoc("print.overhang_*", "area facing down steeper than 45 deg off the bed, in the part's orientation (FDM "
-             "only)", "<= 0 (else the part needs supports)", "the usual 45 degree rule for unsupported FDM overhangs",
-             ("sea_design.geometry.printing.print_checks",), "Print set"),
 )
 
 #: Headings of the reference page, by id prefix.

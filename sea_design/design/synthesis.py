@@ -266,11 +266,29 @@ def template_spec(request: Request):
     data["name"], data["requirements"] = request.name, dict(request.requirements)
     for section, table in request.fixed.items():
         data.setdefault(section, {}).update(table)
+    data["gearbox"].update({k: v for k, (v, _) in process_defaults(request).items()})
     gb = request.fixed.get("gearbox", {})
     data["gearbox"].setdefault("ratio_min", 0.01)
     data["gearbox"]["ratio_min"] = gb.get("ratio_min", 0.01)
     data["gearbox"]["ratio_max"] = gb.get("ratio_max", 0.99)
     return spec_from_dict(data, "<template>")
+
+
+def process_defaults(request: Request) -> dict[str, tuple[str, str]]:
+    """Gearbox fields an FDM ``[print]`` section sets where the requirements file leaves them: one extrusion
+    line as the minimum feature (so the search keeps every tip land printable) and FDM's clearance between
+    moving parts. {field: (value, where it comes from)}; empty for MJF and SLA (the template's own)."""
+    from sea_design.geometry import printing
+
+    table = request.fixed.get("print", {})
+    if table.get("process") != "fdm":
+        return {}
+    line, why = printing.min_feature_mm(M.Print.model_validate(table))
+    gap, source = printing.FDM_CLEARANCE_MM
+    fixed = request.fixed.get("gearbox", {})
+    out = {"min_feature": (f"{line:.4g} mm", why), "print_clearance": (f"{gap:g} mm", source),
+           "min_clearance": (f"{gap:g} mm", source)}
+    return {k: (v, f"FDM default ({w})") for k, (v, w) in out.items() if k not in fixed}
 
 
 def _base(request: Request):
@@ -461,6 +479,8 @@ def build_spec_dict(request: Request, cand: Candidate, ratio_range) -> tuple[dic
             continue
         data[section] = dict(table)
         prov.update({f"{section}.{k}": TEMPLATE for k in table})
+    for key, (value, why) in process_defaults(request).items():
+        data["gearbox"][key], prov[f"gearbox.{key}"] = value, why
     for key, (fmt, why) in _WRITE.items():
         section, name = key.split(".")
         data[section][name] = fmt(cand.var[key])

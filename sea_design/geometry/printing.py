@@ -26,6 +26,10 @@ PROCESS_MIN_FEATURE_MM = {
     "mjf": (0.3, "HP Multi Jet Fusion design guidelines: short walls in the XY plane 0.3 mm (0.5 mm in Z)"),
     "sla": (0.4, "SLA design guides (Addema, addema.se/guides-sla): supported walls at least 0.4 mm"),
 }
+#: FDM: the gap between parts that move against each other, mm, with its source (a design must keep it for the
+#: parts to run; the spec's gearbox.print_clearance and gearbox.min_clearance of an FDM design).
+FDM_CLEARANCE_MM = (0.4, "3D Orchard's fit guide for 0.4 mm nozzles: 0.40 mm between parts 'able to move', "
+                         "0.35 mm 'adjustable, but does not move' (learn.3dorchard.com, part tolerance)")
 #: PrusaSlicer's automatic perimeter extrusion width is 1.125 x the nozzle (Slic3r Flow::auto_extrusion_width):
 #: a land narrower than one such line is not laid as its own line.
 FDM_LINE_FACTOR = 1.125
@@ -36,8 +40,8 @@ STABLE_FRACTION = 0.1
 #: Downward faces closer than this to the lowest point lie on the bed [mm].
 BED_TOL_MM = 1e-3
 #: FDM: the longest span laid as a bridge without support [mm]. FDM design tables give 10 mm for an unsupported
-#: horizontal bridge before it sags (e.g. my3dpm's FDM/FFF design table; 3D Hubs' FDM guidelines say the same), and
-#: PrusaSlicer does not support bridges by default (``dont_support_bridges = 1``, its bridge detection lays them).
+#: horizontal bridge before it sags (my3dpm's FDM/FFF design table, blog.my3dpm.com/post/fdm-fff-design-table), and
+#: PrusaSlicer's default ``dont_support_bridges = 1`` lays bridges without support (its bridge detection).
 BRIDGE_MM = 10.0
 #: FDM: the anchored edges of a bridge lie within this fraction of its span from either side of it.
 ANCHOR_FRACTION = 0.25
@@ -45,7 +49,7 @@ ANCHOR_FRACTION = 0.25
 SUPPORT_RULE = (f"support counted under faces steeper than {OVERHANG_DEG:g} deg off the horizontal, except those "
                 f"within one layer of the bed, regions within half an extrusion line of the layer below, and bridges "
                 f"(held on two sides, at most {BRIDGE_MM:g} mm across: FDM design tables' unsupported bridge span; "
-                "PrusaSlicer does not support bridges by default)")
+                "PrusaSlicer's default dont_support_bridges lays them without support)")
 
 
 @dataclass
@@ -422,7 +426,7 @@ def support_warnings(ps: PrintSet) -> list[dict]:
     out = []
     for name, o in ps.orientations.items():
         if o.support_mm2 > 0:
-            out.append({"id": f"print.supports_{name}", "part": name, "support_mm2": round(o.support_mm2, 1),
+            out.append({"id": f"print.supports_{name}", "part": name, "support_mm2": round(o.support_mm2, 2),
                         "copies": o.quantity,
                         "text": f"{name} on its best face needs supports under {o.support_mm2:.1f} mm^2 (of "
                                 f"{o.overhang_mm2:.1f} mm^2 facing down steeper than {OVERHANG_DEG:g} deg; "
@@ -510,7 +514,8 @@ def slicer_profile(ps: PrintSet, section=None, supports: bool = False) -> str:
 
     FDM with a 0.4 mm nozzle and 0.2 mm layers, where PrusaSlicer's profiles are installed: its stock Original
     Prusa i3 MK3S preset with "0.20mm QUALITY @MK3" and "Generic PETG" (:data:`STOCK_FDM`), on the spec's bed,
-    with supports on (PrusaSlicer's automatic supports, bridges not supported) when ``supports``. Otherwise a
+    with supports on (PrusaSlicer's automatic supports; bridges not supported, PrusaSlicer's own default, as
+    :func:`support_area` counts them) when ``supports``. Otherwise a
     minimal profile over PrusaSlicer's defaults: the spec's bed, nozzle and layer, PA12-like filament density,
     15 % infill; for MJF and SLA plates that is a filament printer's estimate on the same bed (what a slicer
     accepts, and an order of magnitude for time and material), not the service's own figures.
@@ -525,6 +530,7 @@ def slicer_profile(ps: PrintSet, section=None, supports: bool = False) -> str:
         stock = stock_profile(bundle)
         stock.update(dict(line.split(" = ", 1) for line in bed))
         stock["support_material"] = "1" if supports else "0"
+        stock["dont_support_bridges"] = "1"  # PrusaSlicer's own default (Prusa's MK3 presets set 0): the count's rule
         return "\n".join(f"{k} = {v}" for k, v in stock.items()) + "\n"
     return "\n".join(bed + [
         f"nozzle_diameter = {nozzle:g}", f"layer_height = {layer:g}", f"first_layer_height = {layer:g}",
@@ -544,11 +550,20 @@ def profile_name(ps: PrintSet, section=None) -> str:
             "layers, 2 perimeters, 15 % infill, PA filament (1.01 g/cm^3)")
 
 
+#: How long one PrusaSlicer run may take [s] before its plate is reported as not sliced (a plate with supports
+#: takes several times as long as one without).
+SLICE_TIMEOUT_S = 3600.0
+
+
 def _run(args, timeout):
-    return subprocess.run(args, capture_output=True, text=True, timeout=timeout, check=False)
+    """PrusaSlicer's run; one that does not finish in ``timeout`` seconds is reported as a failed run."""
+    try:
+        return subprocess.run(args, capture_output=True, text=True, timeout=timeout, check=False)
+    except subprocess.TimeoutExpired:
+        return subprocess.CompletedProcess(args, -1, "", f"error: prusa-slicer did not finish within {timeout:g} s")
 
 
-def slice_plate(plate: Path, profile: Path, timeout: float = 900.0) -> dict:
+def slice_plate(plate: Path, profile: Path, timeout: float = SLICE_TIMEOUT_S) -> dict:
     """Slice one plate with PrusaSlicer: estimated time, filament, errors and any mesh repairs it made."""
     info = _run([PRUSA_SLICER, "--loglevel", "1", "--info", str(plate)], timeout)
     repairs = {}

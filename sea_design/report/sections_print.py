@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from sea_design.calc.results import _fmt
+from sea_design.geometry.printing import profile_name, support_warnings
 from sea_design.report.content import Section, Table
 from sea_design.report.gather import Design
 
@@ -66,8 +67,11 @@ def part_rows(d: Design) -> list[list[str]]:
     rows = []
     for name, o in ps.orientations.items():
         plates = ", ".join(str(k) for k in sorted(where.get(name, ()))) or "fits no bed"
-        rows.append([name, str(o.quantity), face_down(o.down), " x ".join(f"{x:.1f}" for x in o.size),
-                     f"{o.contact_mm2:.0f}", f"{o.overhang_mm2:.0f}", plates])
+        row = [name, str(o.quantity), face_down(o.down), " x ".join(f"{x:.1f}" for x in o.size),
+               f"{o.contact_mm2:.0f}", f"{o.overhang_mm2:.0f}"]
+        if ps.process == "fdm":
+            row += [f"{o.support_mm2:.0f}", f"{o.support_free.get('bridged', 0):.0f}"]
+        rows.append(row + [plates])
     return rows
 
 
@@ -96,11 +100,19 @@ def printing(d: Design) -> Section:
             + (f"; failing: {', '.join(failed)}." if failed else ".") + f" Print time and material: {pp.source}.")
     if ps.unplaced:
         text += f" Larger than the bed: {', '.join(ps.unplaced)}."
+    warnings = support_warnings(ps)
+    if ps.process == "fdm":
+        total = sum(o.support_mm2 * o.quantity for o in ps.orientations.values())
+        text += (f" Supports: {total:.0f} mm^2 in all" + (" (" + "; ".join(
+            f"{w['part']} {w['support_mm2']:.0f} mm^2" for w in warnings) + "): a warning, not a failed check; "
+            "the plates with these parts are sliced with supports on." if warnings else
+            ": every part prints without support."))
     tables = [
         Table(["plate", "parts", "copies", "print time", "material", "slicer"], plate_rows(d),
               _slicer_note(d)),
         Table(["part", "quantity", "orientation", "size on the bed [mm]", "on the bed [mm^2]",
-               "overhang > 45 deg [mm^2]", "plate"], part_rows(d), f"Orientation rule ({ps.process.upper()}): {ps.rule}."),
+               "overhang > 45 deg [mm^2]"] + (["on supports [mm^2]", "bridged [mm^2]"] if ps.process == "fdm" else [])
+              + ["plate"], part_rows(d), f"Orientation rule ({ps.process.upper()}): {ps.rule}."),
         Table(["check", "value", "bound", "margin", "result", "what"], check_rows(d)),
     ]
     return Section("Print set", text, tables,
@@ -114,8 +126,7 @@ def printing(d: Design) -> Section:
 def _slicer_note(d: Design) -> str:
     ps = d.printing.print_set
     if ps.process == "fdm":
-        return (f"PrusaSlicer with the spec's {ps.section.nozzle * 1e3:g} mm nozzle and "
-                f"{ps.section.layer_height * 1e3:g} mm layers, 2 perimeters, 15 % infill, PA filament (1.01 g/cm^3).")
+        return profile_name(ps) + "."
     return (f"An {ps.process.upper()} service builds the plate in one powder/resin job; the time and material here "
             "are PrusaSlicer's filament estimate on the same bed (0.4 mm nozzle, 2 perimeters, 15 % infill, PA at "
             "1.01 g/cm^3): an order of magnitude and a check that the plate slices, not the service's quote.")
