@@ -354,7 +354,10 @@ def report_data(d: Design) -> dict:
 
 
 def print_data(pp: PrintPlan) -> dict:
-    """report.json's ``print``: process, plates with their contents and estimates, the process checks."""
+    """report.json's ``print``: process, plates with their contents and estimates, the process checks (and for
+    FDM the parts printed on supports, with their areas)."""
+    from sea_design.geometry.printing import support_warnings
+
     ps = pp.print_set
     plates = []
     for k, plate in enumerate(ps.plates, start=1):
@@ -366,4 +369,5 @@ def print_data(pp: PrintPlan) -> dict:
     return json_safe({"process": ps.process, "bed_mm": list(ps.bed_mm), "plates": plates,
                       "slicing": pp.source, "unplaced": list(ps.unplaced),
                       "checks": [c.to_dict() for c in pp.checks],
-                      "derived": {k: v.to_dict() for k, v in pp.derived.items()}})
+                      "derived": {k: v.to_dict() for k, v in pp.derived.items()},
+                      **({"warnings": support_warnings(ps)} if ps.process == "fdm" else {})})
