@@ -95,35 +95,37 @@ FDM_PRINT = '\n[print]\nprocess = "fdm"\nbed_x = "250 mm"\nbed_y = "210 mm"\nbed
 
 @pytest.fixture(scope="module")
 def reference_fdm(tmp_path_factory):
-    """The reference module (an MJF design) on a 250 x 210 mm FDM bed: its meshes, print set and manifest."""
+    """The reference module (an MJF design) on a 250 x 210 mm FDM bed: its print checks and the manifest's print
+    entry (one gear phase: the print set does not depend on the assembly's phases)."""
+    from sea_design.geometry import assembly, export
+
     path = tmp_path_factory.mktemp("ref-fdm") / "fdm.toml"
     path.write_text(reference_spec_path().read_text(encoding="utf-8") + FDM_PRINT)
-    out = path.parent / "cad"
-    result = CliRunner().invoke(app, ["mesh", str(path), "--out", str(out)])
-    return result, json.loads((out / "manifest.json").read_text())
+    spec = load_spec(path)
+    cad = assembly.build(spec, phases=1)
+    ps = printing.plan(cad, spec.print)
+    checks, derived = printing.print_checks(cad, ps)
+    return checks, derived, export.write_print_set(cad, ps, path.parent / "print")
 
 
 def test_supports_are_warnings_with_their_area(reference_fdm):
-    result, m = reference_fdm
-    ids = {c["id"] for c in m["checks"]}
-    assert not [i for i in ids if i.startswith("print.overhang")]  # supports are no longer a failed check
-    warned = {w["part"]: w["support_mm2"] for w in m["print"]["warnings"]}
-    parts = m["print"]["parts"]
+    checks, derived, entry = reference_fdm
+    assert not [c for c in checks if c.id.startswith("print.overhang")]  # supports are no longer a failed check
+    warned = {w["part"]: w["support_mm2"] for w in entry["warnings"]}
+    parts = entry["parts"]
     assert warned == {n: p["support_mm2"] for n, p in parts.items() if p["support_mm2"] > 0}
     # The carrier's plate overhangs its 20 mm boss on a flat ring held by the boss only: the ring between the
-    # boss and the plate's rim, pi (r_plate^2 - r_boss^2) less the pins' sun pocket, needs support.
+    # boss and the plate's rim, pi (r_plate^2 - r_boss^2), needs support.
     spec = load_spec(reference_spec_path())
     r_boss = spec.gearbox.output_boss_diameter * 1e3 / 2
-    r_plate = m["print"]["parts"]["carrier"]["size_mm"][0] / 2
+    r_plate = parts["carrier"]["size_mm"][0] / 2
     assert warned["carrier"] == pytest.approx(math.pi * (r_plate ** 2 - r_boss ** 2), rel=0.02)
     for name in ("sun", "planet", "mounting_plate", "carrier_cap"):
         assert parts[name]["support_mm2"] == 0.0, name
-    assert m["print"]["support_area_mm2"] == pytest.approx(sum(p["support_mm2"] * p["quantity"] for p in parts.values()))
-    for name in warned:
-        assert f"warn print.supports_{name}: " in result.output
+    assert entry["support_area_mm2"] == pytest.approx(sum(p["support_mm2"] * p["quantity"] for p in parts.values()))
+    assert derived["print.support_area"].value == pytest.approx(entry["support_area_mm2"] * 1e-6, rel=1e-6)
     # The planet's 0.391 mm tip land is still a failed check: the reference is an MJF design.
-    failed = {c["id"] for c in m["checks"] if not c["ok"]}
-    assert failed == {"print.tip_land_planet"} and result.exit_code == 1
+    assert {c.id for c in checks if not c.ok} == {"print.tip_land_planet"}
 
 
 def _request(text: str, tmp_path: Path):
@@ -189,6 +191,8 @@ def test_an_fdm_design_meshes_and_slices(joint, tmp_path):
     meshed = runner.invoke(app, ["mesh", str(spec_path), "--out", str(tmp_path / "cad")] + (["--slice"] if slicing else []))
     assert meshed.exit_code == 0, meshed.output
     m = json.loads((tmp_path / "cad" / "manifest.json").read_text())
+    for w in m["print"]["warnings"]:  # supports: a warning line each, not a failed check
+        assert f"warn {w['id']}: " in meshed.output
     by_id = {c["id"]: c for c in m["checks"]}
     for gear in ("sun", "planet", "ring"):  # every tip land at least one 0.45 mm line
         assert by_id[f"print.tip_land_{gear}"]["value"] >= 1.125 * 0.4e-3, gear
