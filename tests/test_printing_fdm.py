@@ -172,8 +172,9 @@ FDM_JOINTS = {
               'rotation_time = "10 s"\ncontact_force_min = "5 N"\ncontact_force_max = "10 N"\n'
               '[design]\ndiameter_max = "90 mm"\nlength_max = "80 mm"\nobjective = "power_density"\n'),
     "elbow": (ROOT / "specs" / "requirements" / "elbow.toml").read_text(),
-    # finger.toml is not here: its 66 mm length leaves no room for FDM's four 0.4 mm axial clearances at its
-    # 0.95 tolerance yield (`sea design` exits 1 naming design.yield_min and layout.spring_height).
+    # finger.toml is not here: with FDM's 0.4 mm clearances no design within its 80 x 66 mm envelope reaches the
+    # 0.95 tolerance yield (the best 0.939, layout.spring_height failing in 5.7 % of the samples): `sea design`
+    # exits 1 and names design.yield_min.
 }
 
 
