@@ -42,13 +42,10 @@ class Check:
 
     @property
     def margin(self) -> float:
-        """Relative headroom: positive passes, negative fails."""
-        if math.isinf(self.bound) or math.isinf(self.value):
-            gap = self.value - self.bound if self.kind == ">=" else self.bound - self.value
-            return math.copysign(math.inf, gap)
-        if self.bound == 0:
-            return math.copysign(math.inf, self.value) if self.kind == ">=" else math.copysign(math.inf, -self.value)
+        """Relative headroom: positive passes, negative fails, 0 at the bound (as :attr:`CheckColumn.margin`)."""
         gap = self.value - self.bound if self.kind == ">=" else self.bound - self.value
+        if math.isinf(self.bound) or math.isinf(self.value) or self.bound == 0:  # no scale: the sign of the gap
+            return math.copysign(math.inf, gap) if gap != 0 else 0.0
         return gap / abs(self.bound)
 
     def to_dict(self) -> dict[str, Any]:
