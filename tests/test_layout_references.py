@@ -162,3 +162,26 @@ def test_radial_box_is_the_rectangle_it_names(angle):
     along, across = box @ e, box @ t
     assert sorted(np.round(along, 12)) == pytest.approx([r0, r0, r1, r1])
     assert sorted(np.round(across, 12)) == pytest.approx([-w, -w, w, w])
+
+
+def test_a_batch_of_mixed_slider_counts_gives_each_design_its_own_layout():
+    # The layout's scans run per slider-count group of a batch; each design's layout checks must be the ones it
+    # gets evaluated alone (a batch of one), whatever the other designs in the batch.
+    import tomllib
+
+    from sea_design import evaluate
+
+    data = tomllib.loads(reference_spec_path().read_text(encoding="utf-8"))
+    specs = []
+    for ns in (3, 1, 2):
+        d = {k: dict(v) if isinstance(v, dict) else v for k, v in data.items()}
+        d["spring_element"].update(sliders=ns, springs=2 * ns)
+        specs.append(load_spec(d))
+    res = evaluate_batch(specs)
+    for i, s in enumerate(specs):
+        alone = {c.id: c for c in evaluate(s).checks if c.id.startswith("layout.")}
+        row = {c.id: c for c in res[i].checks if c.id.startswith("layout.")}
+        assert set(row) == set(alone), i
+        for k, c in alone.items():
+            assert (row[k].value, row[k].bound, row[k].ok) == pytest.approx((c.value, c.bound, c.ok), rel=1e-12,
+                                                                           abs=1e-15), (i, k)
