@@ -185,3 +185,44 @@ def test_a_batch_of_mixed_slider_counts_gives_each_design_its_own_layout():
         for k, c in alone.items():
             assert (row[k].value, row[k].bound, row[k].ok) == pytest.approx((c.value, c.bound, c.ok), rel=1e-12,
                                                                            abs=1e-15), (i, k)
+
+
+def test_radial_box_of_many_angles_is_each_angles_box():
+    # A batch's boxes (one angle per design) are the boxes of each angle alone, corners last: (n, 4, 2).
+    angles = np.array([0.0, 0.4, -2.1, math.pi / 2])
+    boxes = radial_box(angles, 0.011, 0.019, 0.003)
+    assert boxes.shape == (4, 4, 2)
+    for k, a in enumerate(angles):
+        assert boxes[k] == pytest.approx(radial_box(float(a), 0.011, 0.019, 0.003), abs=1e-15)
+
+
+def test_planet_bore_wall_is_the_printed_planets_wall(spec):
+    # The wall layout.planet_bore_wall holds to 2 x min_feature, measured on the printed planet's section that
+    # the geometry builds (geometry/profiles.py: the generated outline offset by manifold3d by half the print
+    # clearance into the material, less the pin bore with its clearance): its root's smallest radius less the
+    # bore's radius, within the profile's chordal tolerance.
+    import manifold3d as m3
+
+    from sea_design.geometry.parts import _gears
+    from sea_design.geometry.profiles import external_profile
+
+    train = gear_train(spec.gearbox)
+    L = module_layout(spec, train)
+    tol = spec.gearbox.chordal_tolerance * 1e3
+    planet = external_profile(_gears(train)[1], tol).offset(-L.c * 1e3 / 2, m3.JoinType.Round)
+    r_root = min(float(np.min(np.hypot(p[:, 0], p[:, 1]))) for p in planet.to_polygons())
+    wall = r_root - (L.pin_r + L.c) * 1e3
+    res = evaluate_batch({"gearbox.print_clearance": [spec.gearbox.print_clearance]}, spec)
+    assert res.check("layout.planet_bore_wall").value[0] * 1e3 == pytest.approx(wall, abs=2 * tol)
+
+
+def test_the_inner_ball_row_must_clear_the_ring_gears_tips(spec):
+    # The carrier cap's race ring (0.7 ball radii inside the inner pitch circle) turns inside the ring gear's
+    # tips (the ring's tip circle, gear_train's d_a), a print clearance c away: a pitch circle that puts the race
+    # 0.1 mm beyond that fails layout.bearing_inner_row by 0.1 mm, 0.1 mm inside passes by 0.1 mm.
+    train = gear_train(spec.gearbox)
+    c, ball_r = spec.gearbox.print_clearance, spec.bearing.ball_diameter / 2
+    limit = 2 * (train.d_a["ring"] / 2 - c + 0.7 * ball_r)  # the inner pitch diameter at which the race touches
+    res = evaluate_batch({"bearing.inner_pitch_diameter": [limit + 2e-4, limit - 2e-4]}, spec)
+    assert res.check("layout.bearing_inner_row").value == pytest.approx([-1e-4, 1e-4], abs=1e-12)
+    assert list(res.check("layout.bearing_inner_row").ok) == [False, True]
