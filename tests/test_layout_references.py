@@ -226,3 +226,16 @@ def test_the_inner_ball_row_must_clear_the_ring_gears_tips(spec):
     res = evaluate_batch({"bearing.inner_pitch_diameter": [limit + 2e-4, limit - 2e-4]}, spec)
     assert res.check("layout.bearing_inner_row").value == pytest.approx([-1e-4, 1e-4], abs=1e-12)
     assert list(res.check("layout.bearing_inner_row").ok) == [False, True]
+
+
+def test_the_carrier_plate_stays_inside_the_ring_gears_tips(spec):
+    # The carrier plate turns inside the ring gear's tip circle (gear_train's d_a), a print clearance and two
+    # wall units (f = max(min_feature, 0.5 mm)) away; layout.carrier_plate asks one minimum feature of it beyond
+    # the planet pins. A pin so thick that this leaves 0.1 mm less fails by 0.1 mm; 0.1 mm thinner passes by it.
+    train = gear_train(spec.gearbox)
+    c, feature = spec.gearbox.print_clearance, spec.gearbox.min_feature
+    f = max(feature, 0.5e-3)
+    pin_r = train.d_a["ring"] / 2 - c - 2 * f - train.a_sp - feature  # the pin radius that leaves exactly that
+    res = evaluate_batch({"gearbox.planet_pin_diameter": [2 * (pin_r + 1e-4), 2 * (pin_r - 1e-4)]}, spec)
+    col = res.check("layout.carrier_plate")
+    assert list(col.value - col.bound) == pytest.approx([-1e-4, 1e-4], abs=1e-12)
