@@ -3,6 +3,7 @@
     .venv/bin/python mutation/run.py                       # every module in mutation/config.toml
     .venv/bin/python mutation/run.py calc/gears.py         # one module
     .venv/bin/python mutation/run.py --sample 60 --seed 1  # a seeded sample of each module's mutants
+    .venv/bin/python mutation/run.py calc/layout.py --recheck  # the last run's survivors against today's tests
 
 Each module is mutated in a copy of the repository (cosmic-ray edits the file it mutates in place), so the
 working tree is never touched; the copy is imported through PYTHONPATH ahead of the editable install. A
@@ -133,12 +134,45 @@ def run_module(module: str, cfg: dict, sample: int | None, seed: int, keep: bool
             shutil.rmtree(work, ignore_errors=True)
 
 
+def recheck_module(module: str, cfg: dict) -> list[dict]:
+    """Re-run the survivors of mutation/results/<module>.json (each applied with ``patch``) against the module's
+    tests as mutation/config.toml lists them now: which a new test kills. Returns the survivors, each with
+    ``killed`` and ``equivalent`` (its reason in mutation/equivalent.toml, or None) brought up to date."""
+    spec = cfg["module"][module]
+    path = HERE / "results" / f"{re.sub(r'[/.]', '_', module)}.json"
+    res = json.loads(path.read_text(encoding="utf-8"))
+    work = Path(tempfile.mkdtemp(prefix="sea-mutation-"))
+    try:
+        _copy_tree(work)
+        env = dict(os.environ, PYTHONPATH=str(work), **spec.get("env", {}))
+        command = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--no-header",
+                   "-o", "addopts=--doctest-modules", *spec["tests"]]
+        listed, out = equivalents(), []
+        for s in res["survivors"]:
+            diff = s["diff"].split("\n", 1)[1] + "\n"  # after cosmic-ray's "--- mutation diff ---" line
+            subprocess.run(["patch", "-p1", "-s"], input=diff, text=True, cwd=work, check=True)
+            try:
+                r = subprocess.run(command, cwd=work, env=env, capture_output=True, text=True,
+                                   timeout=float(spec.get("timeout", cfg["defaults"]["timeout"])))
+                killed = r.returncode != 0
+            except subprocess.TimeoutExpired:
+                killed = True
+            subprocess.run(["patch", "-p1", "-s", "-R"], input=diff, text=True, cwd=work, check=True)
+            reason = is_equivalent(module, s["operator"], s["line"], s["index"], listed)
+            out.append({**s, "killed": killed, "equivalent": None if killed else reason})
+        return out
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("modules", nargs="*", help="modules under sea_design/ (default: every one in config.toml)")
     ap.add_argument("--sample", type=int, default=None, help="mutants drawn per module (default: all)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--keep", action="store_true", help="keep the work folder (for cr-report)")
+    ap.add_argument("--recheck", action="store_true",
+                    help="re-run the survivors of each module's last results against its tests now")
     args = ap.parse_args(argv)
     cfg = load_config()
     modules = args.modules or list(cfg["module"])
@@ -148,6 +182,12 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     (HERE / "results").mkdir(exist_ok=True)
+    if args.recheck:
+        for m in modules:
+            for s in recheck_module(m, cfg):
+                verdict = "killed" if s["killed"] else ("equivalent" if s["equivalent"] else "SURVIVES")
+                print(f"{m} line {s['line_no']} {s['operator']} #{s['index']}: {verdict}", flush=True)
+        return 0
     print(f"{'module':28s} {'mutants':>7s} {'killed':>6s} {'equiv':>5s} {'surv':>5s} {'score':>6s}")
     for m in modules:
         res = run_module(m, cfg, args.sample, args.seed, args.keep)
