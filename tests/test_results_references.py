@@ -172,3 +172,34 @@ def test_build_verdict_moves_the_bound_by_the_allowance():
     assert not ok[0]
     checks = [Check("a", True, 1, 0, "m", "t", allowance=0.4e-3), Check("b", True, 1, 0, "m", "t")]
     assert allowances(checks) == (("a", 0.4e-3),)
+
+
+def test_a_batch_with_one_validity_for_all_gives_every_design_it():
+    # A batch whose spring element is one for all designs has one validity (shape (1,)): every design has it,
+    # and passes where its checks do.
+    from types import SimpleNamespace
+
+    from sea_design.calc.results import BatchEvaluation
+
+    b = Checks(3)
+    b.check("x", np.array([1.0, -1.0, 2.0]), 0.0, "m", "what")
+    b.derive("d", np.array([5.0]), "m", "t")
+    inputs = SimpleNamespace(n=3, spec=lambda i: None)
+    res = BatchEvaluation(inputs, b, np.array([True]), {}, lambda spec, derived: [], lambda i: None)
+    assert res.valid.shape == (3,) and list(res.passed) == [True, False, True]
+    assert len(res) == 3 and [r.passed for r in res] == [True, False, True]
+    assert res.value("d").tolist() == [5.0, 5.0, 5.0] and res[2].value("d") == 5.0
+    res.restrict(np.array([True, True, False]), {2: "a reason"})
+    assert list(res.passed) == [True, False, False]
+    with pytest.raises(ValueError, match="design 2 is not valid: a reason"):
+        res.row(2)
+    with pytest.raises(IndexError):
+        res.row(3)
+
+
+def test_a_comparison_carries_its_reason_only_where_it_has_one():
+    plain = Comparison("k", 10.48, 10.50, "N*m/rad", 0.0005, "s", "10.48 N*m/rad")
+    wide = Comparison("k", 10.48, 10.50, "N*m/rad", 0.01, "s", "10.48 N*m/rad", reason="the pinned-seat model")
+    assert "reason" not in plain.to_dict()
+    assert wide.to_dict()["reason"] == "the pinned-seat model"
+    assert wide.to_dict()["agrees"] and not plain.to_dict()["agrees"]
