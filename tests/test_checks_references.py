@@ -168,3 +168,38 @@ def test_metal_inventory_by_hand(ref, spec):
     assert ref.value("mri.metal_volume_fasteners") * 1e9 == pytest.approx(screws, rel=1e-9)
     assert ref.value("mri.metal_volume") * 1e9 == pytest.approx(springs + screws, rel=1e-9)
     assert ref.value("mri.metal_mass") * 1e3 == pytest.approx((springs + screws) * 1e-3 * 8.0, rel=1e-9)
+
+
+def test_base_and_tip_diameters_of_every_gear(ref, spec):
+    # Base circle d_b = m z cos(alpha) (ISO 21771) for sun, planet and ring; the tips outside the roots on the
+    # external gears and inside them on the ring.
+    gb = spec.gearbox
+    for name, z in (("sun", gb.sun_teeth), ("planet", gb.planet_teeth), ("ring", gb.ring_teeth)):
+        assert ref.value(f"gearbox.base_diameter_{name}") == pytest.approx(gb.module * z * math.cos(gb.pressure_angle),
+                                                                            rel=1e-12)
+        tip, root = ref.value(f"gearbox.tip_diameter_{name}"), ref.value(f"gearbox.root_diameter_{name}")
+        assert (tip > root) if name != "ring" else (tip < root), name
+
+
+def test_spring_texts_state_their_figures(ref, spec):
+    # The texts name figures a reader checks by hand: L0/D = 14.8 / 6.0 = 2.47; the plug the end coils screw on
+    # is the coil's inner diameter D - d = 6.0 - 0.9 = 5.10 mm.
+    assert "L0/D = 2.47" in ref.check("spring.buckling").text
+    assert "on a 5.10 mm plug" in ref.check("spring.end_coil_hold").text
+
+
+def test_a_seated_spring_that_loses_contact_says_so(spec):
+    # Seated (not captured) springs must stay compressed: over +-12 deg a slider moves about +-5.2 mm
+    # (25 mm x 12 deg), so 1 mm of preload loses contact and 6 mm does not; the text says which.
+    import tomllib
+
+    data = tomllib.loads(reference_spec_path().read_text(encoding="utf-8"))
+    rows = []
+    for preload in ("1 mm", "6 mm"):
+        d = {k: dict(v) if isinstance(v, dict) else v for k, v in data.items()}
+        d["spring_element"].update(end_fixing="seated", preload=preload)
+        rows.append(load_spec(d))
+    res = evaluate_batch(rows)
+    short, long = (res[i].check("spring.contact") for i in (0, 1))
+    assert not short.ok and "loses contact" in short.text
+    assert long.ok and "closest to losing contact" in long.text
