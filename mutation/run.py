@@ -97,7 +97,11 @@ def run_module(module: str, cfg: dict, sample: int | None, seed: int, keep: bool
         subprocess.run([sys.executable, "-m", "cosmic_ray.tools.filters.operators_filter", "session.sqlite",
                         "cr.toml"], cwd=work, env=env, check=True)
         with use_db(str(work / "session.sqlite"), WorkDB.Mode.open) as db:
-            pending = sorted(db.pending_work_items, key=lambda w: w.job_id)
+            # In source order (a job id is a random uuid): the same seed draws the same mutants on every run.
+            pending = sorted(db.pending_work_items, key=lambda w: (str(w.mutations[0].module_path),
+                                                                   w.mutations[0].start_pos,
+                                                                   w.mutations[0].operator_name,
+                                                                   w.mutations[0].occurrence))
             if sample is not None and sample < len(pending):
                 chosen = {w.job_id for w in random.Random(seed).sample(pending, sample)}
                 db.set_multiple_results([w.job_id for w in pending if w.job_id not in chosen],

@@ -185,6 +185,7 @@ def test_spring_texts_state_their_figures(ref, spec):
     # The texts name figures a reader checks by hand: L0/D = 14.8 / 6.0 = 2.47; the plug the end coils screw on
     # is the coil's inner diameter D - d = 6.0 - 0.9 = 5.10 mm.
     assert "L0/D = 2.47" in ref.check("spring.buckling").text
+    assert "L_c = 7.20 mm" in ref.check("spring.solid_margin").text  # 8 x 0.9 mm
     assert "on a 5.10 mm plug" in ref.check("spring.end_coil_hold").text
 
 
@@ -203,3 +204,12 @@ def test_a_seated_spring_that_loses_contact_says_so(spec):
     short, long = (res[i].check("spring.contact") for i in (0, 1))
     assert not short.ok and "loses contact" in short.text
     assert long.ok and "closest to losing contact" in long.text
+
+
+def test_both_external_gears_get_the_vdi2736_root_stress_check(ref):
+    # VDI 2736 Part 2 rates the root stress of each printed external gear of a mesh (docs/reference/checks.md):
+    # the sun and the planet, each with its nominal figure beside it.
+    ids = {c.id for c in ref.checks}
+    for name in ("sun", "planet"):
+        assert f"gearbox.root_stress_vdi2736_{name}" in ids
+        assert ref.value(f"gearbox.root_stress_vdi2736_{name}") > ref.value(f"gearbox.root_stress_vdi2736_{name}_nominal")
