@@ -297,6 +297,74 @@ def shaper_positions(g: InternalGear, cutter: ExternalGear, tip: tuple[float, fl
     return np.interp(np.linspace(0.0, n[-1], math.ceil(n[-1]) + 1), n, u)
 
 
+def _chord_distance(pts: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of each point from the segment a-b (rows: one segment per point, or one for all), [mm]."""
+    e = b - a
+    t = np.clip(np.sum((pts - a) * e, axis=-1) / np.maximum(np.sum(e * e, axis=-1), 1e-300), 0.0, 1.0)
+    return np.hypot(*(pts - a - t[..., None] * e).T)
+
+
+def _douglas_peucker(pts: np.ndarray, eps: float) -> np.ndarray:
+    """Indices of the points of an open polyline that Douglas-Peucker keeps: every dropped point lies
+    within ``eps`` of the chord between the kept points around it (both ends are kept)."""
+    keep = np.zeros(len(pts), bool)
+    keep[[0, -1]] = True
+    stack = [(0, len(pts) - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        d = _chord_distance(pts[i + 1:j], pts[i], pts[j])
+        k = int(np.argmax(d))
+        if d[k] > eps:
+            keep[i + 1 + k] = True
+            stack += [(i, i + 1 + k), (i + 1 + k, j)]
+    return np.flatnonzero(keep)
+
+
+def _kept(o: np.ndarray, idx: np.ndarray, eps: float) -> np.ndarray | None:
+    """Indices into contour ``o`` to keep, from the kept ``idx`` (cyclically increasing) and Douglas-Peucker
+    on each run between them that strays farther than ``eps`` from its chord; None if idx is not in order."""
+    n, start = len(o), idx[0]
+    pos = (idx - start) % n
+    if np.any(np.diff(pos) <= 0):
+        return None
+    q = np.arange(n)
+    run = np.searchsorted(pos, q, side="right") - 1  # the run each vertex (offset from start) lies in
+    ends = np.append(pos, n)
+    d = _chord_distance(o[(q + start) % n], o[(ends[run] + start) % n], o[(ends[run + 1] + start) % n])
+    keep = [pos]
+    for r in np.unique(run[d > eps]):
+        keep.append(ends[r] + _douglas_peucker(o[(np.arange(ends[r], ends[r + 1] + 1) + start) % n], eps))
+    return (np.unique(np.concatenate(keep) % n) + start) % n
+
+
+def simplify(cs, eps: float):
+    """``cs.simplify(eps)`` with its error bounded: every dropped vertex lies within ``eps`` of the edge
+    that replaces it.
+
+    ``CrossSection.simplify`` (Clipper2's SimplifyPaths) drops, over and over, a vertex closer than
+    ``eps`` to the line through its two current neighbours. That is no bound on how far the outline
+    moves: next to a neighbour closer than ``eps`` the line may point anywhere, so on a saw-tooth of
+    shallow notches (the trace of a pointed shaper tip) the drops chain along the whole run. Each run of
+    vertices it dropped is checked against its chord and, where one lies farther than ``eps``, thinned
+    by Douglas-Peucker instead; elsewhere the result is ``cs.simplify(eps)``'s.
+    """
+    m3 = _m3()
+    orig = [np.asarray(p, float) for p in cs.to_polygons()]
+    where = {v: (c, i) for c, p in enumerate(orig) for i, v in enumerate(map(tuple, p.tolist()))}
+    out = []
+    for poly in cs.simplify(eps).to_polygons():
+        idx = [where.get(v) for v in map(tuple, np.asarray(poly, float).tolist())]
+        keep = None
+        if None not in idx and len({c for c, _ in idx}) == 1:
+            o = orig[idx[0][0]]
+            keep = _kept(o, np.array([i for _, i in idx]), eps)
+        if keep is None:  # not an ordered subset of one contour: thin every contour itself
+            return m3.CrossSection([p[_douglas_peucker(np.vstack([p, p[:1]]), eps)[:-1]] for p in orig])
+        out.append(o[keep])
+    return m3.CrossSection(out)
+
 def internal_profile(g: InternalGear, outer_radius: float, tol: float):
     """The ring's body (teeth inside, circle outside) as a CrossSection, a tooth centred on angle 0.
 
@@ -327,10 +395,10 @@ def internal_profile(g: InternalGear, outer_radius: float, tol: float):
     if tip[0] > tol / 100:  # round the tip corners: erode, then dilate
         n_arc = max(12, arc_segments(tip[0], 2 * math.pi, tol / 4))
         tooth = tooth.offset(-tip[0], m3.JoinType.Round, 2.0, n_arc).offset(tip[0], m3.JoinType.Round, 2.0, n_arc)
-    # What lies within r_a2 - a of the cutter's centre never reaches the ring's teeth. Vertices closer
-    # than tol/40 to the line through their neighbours (the cutter's own scallop cusps) are dropped,
-    # here and on the cut space: 4x fewer vertices, tol/20 of the scallops' half.
-    tooth = (tooth - m3.CrossSection([circle(g.ra - a0 - 0.5 * p.m, tol)])).simplify(tol / 40)
+    # What lies within r_a2 - a of the cutter's centre never reaches the ring's teeth. Vertices within
+    # tol/40 of the outline (the cutter's own scallop cusps) are dropped, here and on the cut space:
+    # 4x fewer vertices, tol/20 of the scallops' half.
+    tooth = simplify(tooth - m3.CrossSection([circle(g.ra - a0 - 0.5 * p.m, tol)]), tol / 40)
     # Roll the cutter inside the ring: centre at angle psi, cutter turned by psi (1 - z_r/z_c).
     span = (math.pi / 2) * p.z / g.z + 2 * math.pi / g.z
     cuts = []
@@ -340,7 +408,7 @@ def internal_profile(g: InternalGear, outer_radius: float, tol: float):
         cuts.append(placed)
     while len(cuts) > 1:  # union in groups: one boolean of hundreds of overlapping copies is 30x slower
         cuts = [m3.CrossSection.batch_boolean(cuts[i:i + 8], m3.OpType.Add) for i in range(0, len(cuts), 8)]
-    space = cuts[0].simplify(tol / 40)
+    space = simplify(cuts[0], tol / 40)
     spaces = [space.rotate(math.degrees(2 * math.pi * k / g.z)) for k in range(g.z)]
     ring = m3.CrossSection([circle(outer_radius, tol)]) - m3.CrossSection([circle(g.ra, tol, outside=True)])
     ring = m3.CrossSection.batch_boolean([ring] + spaces, m3.OpType.Subtract)
