@@ -357,6 +357,42 @@ def test_profile_reference_sees_a_scallop():
     assert ref.external_deviation(sun, polys, spaces=(0,))[0] > 0.005
 
 
+
+def _outline_distance(pts, outline):
+    """Distance [mm] of each point from a closed polygon's edges (brute force, point to segment)."""
+    a, e = outline, np.roll(outline, -1, axis=0) - outline
+    t = np.clip(np.einsum("pij,ij->pi", pts[:, None, :] - a, e) / np.einsum("ij,ij->i", e, e), 0.0, 1.0)
+    return np.hypot(*(pts[:, None, :] - a - t[..., None] * e).transpose(2, 0, 1)).min(axis=1)
+
+
+def test_simplify_keeps_every_dropped_vertex_within_its_tolerance():
+    # The trace of a pointed shaper tip (sampled train z 19/11/41, m 1.169 mm: 5.61 um against 5 um in the
+    # root fillet) is a saw-tooth: points 0.57 um apart on a curve of radius ~10 mm, each followed by a notch
+    # 0.087 um deep. Every vertex lies within eps = 0.125 um of the line through its neighbours, so Clipper2's
+    # SimplifyPaths (CrossSection.simplify) chained its drops over a 700 um run and moved the outline 5.5 um.
+    # The bound is checked from outside: the distance of every original vertex from the simplified outline.
+    from types import SimpleNamespace
+
+    import manifold3d as m3
+
+    from sea_design.geometry.profiles import simplify
+
+    eps, R, L = 0.000125, 10.0, 0.7
+    th = np.linspace(-L / 2 / R, L / 2 / R, int(L / 0.00057) + 1)
+    path = np.column_stack([R * np.sin(th), R - R * np.cos(th)])
+    saw = np.empty((2 * len(th), 2))
+    saw[0::2], saw[1::2] = path, path + 0.000087 * np.column_stack([-np.sin(th), np.cos(th)])
+    cs = m3.CrossSection([np.vstack([saw, [[L / 2, -0.5], [-L / 2, -0.5]]])[::-1]])  # counter-clockwise
+    pts = np.vstack(cs.to_polygons())  # the vertices as stored
+    out = np.vstack(simplify(cs, eps).to_polygons())
+    assert _outline_distance(pts, out).max() <= eps * (1 + 1e-9)
+    assert len(out) < len(pts) / 50  # and it still thins: the saw-tooth's notches are below eps
+    assert {tuple(v) for v in out.tolist()} <= {tuple(v) for v in pts.tolist()}  # a subset of the vertices
+    # A simplify whose vertices are not the input's (another manifold3d): every contour is thinned by itself.
+    moved = SimpleNamespace(to_polygons=lambda: [pts + 1e-9])
+    out = np.vstack(simplify(SimpleNamespace(to_polygons=lambda: [pts], simplify=lambda e: moved), eps).to_polygons())
+    assert _outline_distance(pts, out).max() <= eps * (1 + 1e-9) and len(out) < len(pts) / 50
+
 @pytest.mark.slow
 def test_generated_profiles_within_the_chordal_tolerance_sampled_trains():
     # Every tooth space of the reference, and one space each of sampled gear trains that load.
