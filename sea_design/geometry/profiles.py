@@ -64,6 +64,18 @@ def circle(radius: float, tol: float, center=(0.0, 0.0), outside: bool = False) 
     return np.column_stack([center[0] + r * np.cos(t), center[1] + r * np.sin(t)])
 
 
+def rack_tip_limit(alpha: float, addendum: float, s_datum: float) -> float:
+    """The largest tip radius a rack tooth carries, [mm]: a full round, its two fillets meeting on the
+    tooth's axis (centre at half_tip - rho (1 - sin alpha) / cos alpha = 0).
+
+    ISO 53's basic rack (s = pi m / 2, addendum 1.25 m, 20 deg) carries 0.472 m:
+
+    >>> round(rack_tip_limit(math.radians(20), 1.25, math.pi / 2), 3)
+    0.472
+    """
+    return (s_datum / 2 - addendum * math.tan(alpha)) * math.cos(alpha) / (1 - math.sin(alpha))
+
+
 def rack_tooth(alpha: float, addendum: float, rho: float, s_datum: float, height: float,
                tol: float) -> np.ndarray:
     """One tooth of a generating rack, pointing down (-y), datum line y = 0, centred on x = 0, [mm].
@@ -76,10 +88,10 @@ def rack_tooth(alpha: float, addendum: float, rho: float, s_datum: float, height
     # Tip fillet: circle of radius rho tangent to the flank and the tip line y = -addendum.
     # Its centre sits at y = -addendum + rho; the flank's normal at angle alpha.
     cy = -addendum + rho
-    # Distance from the flank line to the fillet centre equals rho.
-    cx = half_tip - rho * (1 - math.sin(alpha)) / math.cos(alpha)
-    if cx < 0:
+    if rho > rack_tip_limit(alpha, addendum, s_datum) * (1 + 1e-12):
         raise ValueError("rack tip radius too large for the tooth")
+    # Distance from the flank line to the fillet centre equals rho.
+    cx = max(0.0, half_tip - rho * (1 - math.sin(alpha)) / math.cos(alpha))
     n = arc_segments(rho, math.pi / 2 - alpha, tol) if rho > 0 else 0
     right = []
     if rho > 0:
@@ -162,10 +174,13 @@ def external_profile(g: ExternalGear, tol: float):
     m3 = _m3()
     y0 = g.r + g.x * g.m  # rack datum line
     s_tool = math.pi * g.m / 2 + g.thinning
+    # The rack of a thickened gear (a shaper cutter that copies a pinion thickened by the ring's thinning)
+    # may not carry the tip radius: it then carries the full round its tip land allows.
+    rho = min(g.rho * g.m, rack_tip_limit(g.alpha, g.hf * g.m, s_tool))
     # Half the tolerance for the tool's arcs, half for the scallops between cutter positions.
-    tooth = rack_tooth(g.alpha, g.hf * g.m, g.rho * g.m, s_tool, 2 * g.m, tol / 2)
+    tooth = rack_tooth(g.alpha, g.hf * g.m, rho, s_tool, 2 * g.m, tol / 2)
     tooth = tooth + np.array([0.0, y0])
-    dphi = cutter_step(g.ra, g.rb, g.m, (g.hf - g.x) * g.m, s_tool / 2, g.rho * g.m, tol / 2)
+    dphi = cutter_step(g.ra, g.rb, g.m, (g.hf - g.x) * g.m, s_tool / 2, rho, tol / 2)
     reach = math.sqrt(max(g.ra**2 - g.rf**2, 0.0)) + math.pi * g.m
     phis = np.arange(-reach / g.r, reach / g.r + dphi, dphi)
     cuts = []
