@@ -59,6 +59,18 @@ def test_the_wrist_duty_is_its_requirements(wrist):
     assert ev.value("requirements.torque") == pytest.approx(3 * 9.81 * 0.05 + 10 * 0.05)
 
 
+def test_the_gravity_of_an_inertia_is_its_payloads_up_to_the_heaviest(wrist):
+    _, _, _, duty = wrist
+    own, r = duty.own.total, 0.05
+    # Inside the payload range: the payload m = (I - own)/r^2 hangs at r, m g r (He 2026 Sec. II: 1-3 kg at 5 cm).
+    inside = own + np.array([2.5e-3, 6.0e-3, 7.5e-3])
+    np.testing.assert_allclose(duty.gravity_at(inside), np.array([1.0, 2.4, 3.0]) * 9.81 * r, rtol=1e-12)
+    # Below the output side alone: nothing; past the heaviest payload (a declared stability range reaching to
+    # 0.1 kg*m^2): the inertia comes with no more weight than the 3 kg the joint is rated for.
+    np.testing.assert_allclose(duty.gravity_at(np.array([0.5 * own, 0.01, 0.1])), [0.0, 1.4715, 1.4715],
+                               rtol=1e-12)
+
+
 def test_profile_peaks_are_the_profiles_own(wrist):
     """PROFILE_PEAKS against finite differences of the sampled profiles themselves."""
     t = np.linspace(0.0, 1.0, 200_001)

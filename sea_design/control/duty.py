@@ -64,9 +64,14 @@ class Duty:
     checks: list[Check] = field(default_factory=list)  # before any run: the motion and the torque it asks
 
     def gravity_at(self, inertia) -> np.ndarray:
-        """m g r of the payload that gives a load inertia (inertia = own + m r^2), [N*m]; 0 below the own."""
+        """m g r of the payload that gives a load inertia (inertia = own + m r^2), [N*m]; 0 below the own, and
+        at most the heaviest payload's: a declared stability range (controller.tuning_inertia_max, an arm joint's
+        stretched chain) may reach past the duty's payloads, and that inertia comes without more weight than the
+        joint is rated for (a payload heavier than requirements.payload_mass_max is an overload, not a load the
+        controller must be stable on)."""
         r, g = self.limits["joint_radius"], self.limits["gravity"]
-        return np.maximum(np.asarray(inertia, dtype=float) - self.own.total, 0.0) / r**2 * g * r
+        m = np.maximum(np.asarray(inertia, dtype=float) - self.own.total, 0.0) / r**2
+        return np.minimum(m, float(np.max(self.payload_mass))) * g * r
 
     def record(self) -> dict[str, Any]:
         """The scenario as run, for --json and metrics.json: inertias, gravity, motion, contact, bounds."""

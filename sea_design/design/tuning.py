@@ -638,7 +638,8 @@ class Candidate:
 def simulate_candidate(system, scenario, controller: str, rng: TuningRange, duty=None):
     """The scenario at its own load (the duty: at each of its payloads) and over the inertia grid, in one batch.
 
-    On a duty each grid inertia carries the gravity of the payload it implies (control.duty.Duty.gravity_at),
+    On a duty each grid inertia carries the gravity of the payload it implies, at most the heaviest payload's
+    (control.duty.Duty.gravity_at),
     and the error band skips the duty's unbanded phases (the pick-up at t = 0).
     """
     from sea_design.control import simulate
