@@ -717,7 +717,7 @@ def tune(
     if controller not in CONTROLLERS:
         _fail_input(f"--controller: expected one of {', '.join(CONTROLLERS)}, got {controller!r}")
     loaded, ev = _evaluate(spec)
-    from sea_design.design.tuning import tune as run_tuning
+    from sea_design.design.tuning import tune as run_tuning, tuning_levers
     from sea_design.design.tuning_report import write_report
     from sea_design.files import atomic_folder
     from sea_design.spec import SpecError
@@ -754,6 +754,8 @@ def tune(
     if not result.met:
         for c in result.binding:
             typer.echo(f"binding: {c.id}: {c.value:.4g} vs bound {c.bound:.4g} {c.unit} ({c.text})", err=True)
+        for lever in tuning_levers(result):
+            typer.echo(f"lever: {lever}", err=True)
     raise typer.Exit(code=0 if result.met else 1)
 
 

@@ -338,3 +338,38 @@ def test_a_vertical_joint_after_a_pitch_joint_carries_weight_where_the_pitch_joi
     held = arm_from_dict(_arm([_joint("shoulder", angle_min="-5 deg", angle_max="5 deg", rotation_angle="10 deg"),
                                _joint("wrist", axis="vertical", length="0 m", mass="0 kg")], payload))
     assert chain_loads(held, {})[1].gravity == pytest.approx(m_p * G * a * math.sin(math.radians(5)), rel=1e-6)
+
+
+# --- a light joint's controller over the range sea arm declares ------------------------------------------------
+
+
+def test_a_soft_light_joint_runs_stable_over_the_declared_range_past_its_payloads(write_spec):
+    """The light joints of the four-joint example (k_s 1.1-2.1 N*m/rad, 0.05-0.2 kg at 5 cm) get the reference's
+    stability range 1e-4..0.1 kg*m^2 from sea arm (tuning_range). An inertia past the heaviest payload's must not
+    come with the weight of a payload 200 times heavier (0.1 kg*m^2 at 5 cm is 40 kg): the spring driven past its
+    range is an overload the simulator calls 'diverged', not an instability of the gains. The reference's gains
+    (He 2026 Sec. III-B, IV-A) on the reference module with the arm wrist's soft spring (0.28 N/mm) run stable at
+    every inertia of the grid, and no run carries more gravity than the 0.2 kg payload's m g r."""
+    import sea_design
+    from sea_design.control.duty import resolve_scenario
+    from sea_design.design import tuning as tu
+
+    path = write_spec(('payload_mass_min = "1 kg"', 'payload_mass_min = "0.05 kg"'),
+                      ('payload_mass_max = "3 kg"', 'payload_mass_max = "0.2 kg"'),
+                      ('contact_force_min = "5 N"', 'contact_force_min = "0 N"'),
+                      ('contact_force_max = "10 N"', 'contact_force_max = "1 N"'),
+                      ('rate = "4.3 N/mm"', 'rate = "0.2811 N/mm"'), ('wire_diameter = "0.9 mm"', 'wire_diameter = "0.63 mm"'),
+                      ('mean_diameter = "6.0 mm"', 'mean_diameter = "7.25 mm"'), ('active_coils = 6.0', 'active_coils = 12.5'),
+                      ('total_coils = 8.0 ', 'total_coils = 14.5 '), ('free_length = "14.8 mm"', 'free_length = "17.6 mm"'),
+                      ('[controller]', '[controller]\ntuning_inertia_min = "1e-4 kg*m^2"\ntuning_inertia_max = "0.1 kg*m^2"'))
+    spec = sea_design.load_spec(path)
+    ev = sea_design.evaluate(spec)
+    assert 1.0 < ev.value("spring.stiffness_output") < 2.2  # as soft as the example's base and wrist
+    duty, _ = resolve_scenario(spec, ev, "duty")
+    rng = tu.TuningRange.from_spec(spec, duty)
+    assert rng.inertia == pytest.approx((1e-4, 0.1))
+    assert float(np.max(duty.gravity_at(rng.inertias()))) == pytest.approx(0.2 * 9.81 * 0.05, rel=1e-12)
+    system = sea_design.SEASystem.from_spec(spec, ev)
+    scen, sweep, _ = tu.simulate_candidate(system, duty.scenario, "dob", rng, duty)
+    assert scen["stable"]
+    assert [v for _, _, v in sweep] == ["stable"] * len(rng.inertias())

@@ -73,8 +73,10 @@ def requirements_table(arm: Arm, joint: Joint, load) -> dict[str, str]:
     on_axis = load.lever < MIN_LEVER
     r = FALLBACK_RADIUS if on_axis else load.lever
     if load.torque_required <= 0:
-        raise SpecError(f"joint {joint.name!r}: carries nothing (no payload, link or module mass after it, no "
-                        "contact force): give the payload or its links a mass")
+        raise SpecError(f"joint {joint.name!r}: carries nothing: no weight, inertia or contact force after it has "
+                        "a lever about its axis (no payload, link or module mass, or all of it on the axis, as a "
+                        "point payload on a roll axis): give the payload or its links a mass off the axis, or leave "
+                        "the joint out")
     m_max = max((load.gravity + load.inertia) / (g * r), TINY_MASS)  # a requirements file's mass is > 0
     m_min = min(m_max, max((load.gravity_min + load.inertia_torque_min) / (g * r), TINY_MASS))
     p = arm.payload
@@ -335,7 +337,7 @@ def tune_module(spec, ev, folder: Path) -> dict:
     """The module's DOB controller tuned as `sea tune SPEC` tunes it (on its default scenario), written as
     `sea tune` writes it. Its verdict decides the joint only where that scenario is the joint's own duty,
     not the paper's pendulum (a 3 N*m press a light joint's module is not made for)."""
-    from sea_design.design.tuning import tune
+    from sea_design.design.tuning import tune, tuning_levers
     from sea_design.design.tuning_report import write_report
     from sea_design.files import atomic_folder
 
@@ -346,7 +348,8 @@ def tune_module(spec, ev, folder: Path) -> dict:
         write_report(result, tmp, text)
     return {"met": result.met, "controller": "dob", "scenario": scenario, "decides": scenario != "paper",
             "gains": result.after.parameters, "folder": "tune",
-            "binding": [f"{c.id}: {c.value:.4g} vs bound {c.bound:.4g} {c.unit}" for c in result.binding]}
+            "binding": [f"{c.id}: {c.value:.4g} vs bound {c.bound:.4g} {c.unit}" for c in result.binding],
+            "levers": tuning_levers(result) if not result.met else []}
 
 
 _TORQUE_CHECKS = ("requirements.torque_motor", "requirements.torque_spring")
@@ -494,6 +497,7 @@ def text_lines(res: ArmResult, folder: Path, names: list[str]) -> list[str]:
         if not o.passed or not o.finish.get("tune", {}).get("met", True):
             lines += [f"    binding: {b['text']}" for b in o.result.binding]
             lines += [f"    controller: {b}" for b in o.finish.get("tune", {}).get("binding", [])]
+            lines += [f"    controller lever: {lv}" for lv in o.finish.get("tune", {}).get("levers", [])]
             lines += [f"    print set: {c} fails" for c in o.finish.get("mesh", {}).get("failed", [])]
             lines += [f"    lever: {lv}" for lv in o.levers]
     if res.reason:

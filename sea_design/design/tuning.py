@@ -624,6 +624,7 @@ class Candidate:
     scenario: dict[str, Any]  # nominal run: settling, error band, saturation
     sweep: list[tuple[float, bool, str]]  # (m_e, stable, verdict) over the inertia range
     constraints: list[Constraint] = field(default_factory=list)
+    sweep_reasons: list[str] = field(default_factory=list)  # the simulator's reason per sweep run ('' if stable)
 
     @property
     def met(self) -> bool:
@@ -632,7 +633,8 @@ class Candidate:
     def summary(self) -> dict[str, Any]:
         lin = self.figures.summary()
         return {"parameters": self.parameters, "linear": lin, "scenario": self.scenario,
-                "inertia_sweep": [{"inertia": m, "stable": s, "verdict": v} for m, s, v in self.sweep]}
+                "inertia_sweep": [{"inertia": m, "stable": s, "verdict": v, **({"reason": r} if r else {})}
+                                  for (m, s, v), r in zip(self.sweep, self.sweep_reasons or [""] * len(self.sweep))]}
 
 
 def simulate_candidate(system, scenario, controller: str, rng: TuningRange, duty=None):
@@ -709,6 +711,7 @@ def constraints_of(c: Candidate, controller: str, rng: TuningRange, k_s: float, 
         out.append(Constraint("bandwidth.dob_cutoff", c.gains.alpha <= w_a * (1 + 1e-9), c.gains.alpha, w_a, "rad/s",
                               "DOB cutoff alpha below the motor's velocity loop w_a", kind="<="))
     n_bad = sum(1 for _, ok, _ in c.sweep if not ok)
+    bad = unstable_runs(c)
     out += [
         Constraint("scenario.velocity_within_limit", s["within_limit"] >= rng.within_limit, s["within_limit"],
                    rng.within_limit, "1", "fraction of the scenario's time the velocity command is inside the limit"),
@@ -718,12 +721,71 @@ def constraints_of(c: Candidate, controller: str, rng: TuningRange, k_s: float, 
                    "quantised encoders; as the paper's 1 kHz logs)", kind="<="),
         Constraint("scenario.stable_over_inertia", n_bad == 0 and s["stable"], float(n_bad), 0.0, "1",
                    f"scenario runs that are not stable, over {len(c.sweep)} inertias of the stability range "
-                   f"{m0:.3g}..{m1:.3g} kg*m^2 and the scenario's own", kind="<=",
-                   over={**stab, "contact_stiffness": "the scenario's own contact"}),
+                   f"{m0:.3g}..{m1:.3g} kg*m^2 and the scenario's own"
+                   + "".join(f"; m_e {m:.3g}: {v}" + (f" ({why})" if why else "") for m, v, why in bad),
+                   kind="<=", over={**stab, "contact_stiffness": "the scenario's own contact"},
+                   worst=({"inertia": bad[0][0], "verdict": bad[0][1], "reason": bad[0][2]} if bad else None)),
     ]
     if rng.passive:
         out += _passivity_constraints(c, rng, k_s)
     return out
+
+
+def unstable_runs(c: Candidate) -> list[tuple[float, str, str]]:
+    """(m_e, verdict, the simulator's reason) of each run of the inertia sweep that is not stable."""
+    reasons = c.sweep_reasons or [""] * len(c.sweep)
+    return [(m, v, r) for (m, ok, v), r in zip(c.sweep, reasons) if not ok]
+
+
+def tuning_levers(result: "TuningResult") -> list[str]:
+    """What would let the controller be tuned, with the numbers that say so, for each binding constraint.
+
+    The figures are the failing load, the spring-load resonance sqrt(k_s / m_e) there (k_s places it: twice k_s,
+    sqrt(2) times the frequency) and the torque loop's bandwidth; a run driven past the spring's range needs a
+    stiffer spring (the deflection per N*m falls as 1/k_s) or a range that ends at the loads the joint carries.
+
+    >>> from types import SimpleNamespace as NS
+    >>> after = NS(sweep=[(0.1, False, "diverged")], sweep_reasons=["spring deflection 2.5 rad"],
+    ...            figures=NS(bandwidth=268.0))
+    >>> r = NS(grid=NS(plant=NS(k_s=1.12)), after=after, range=NS(inertia=(1e-4, 0.1)),
+    ...        binding=[NS(id="scenario.stable_over_inertia")])
+    >>> tuning_levers(r)[0][:62]
+    'at m_e 0.1 kg*m^2 the spring is driven past its range: a stiff'
+    """
+    k_s = result.grid.plant.k_s if result.grid is not None else float("nan")
+    bw = result.after.figures.bandwidth
+    out = []
+    for c in result.binding:
+        if c.id == "scenario.stable_over_inertia":
+            bad = unstable_runs(result.after)
+            if not bad:
+                out.append("the scenario's own run is not stable: see its verdict in the report")
+                continue
+            m, verdict, _ = bad[0]
+            if verdict == "diverged":
+                out.append(f"at m_e {m:.3g} kg*m^2 the spring is driven past its range: a stiffer spring (k_s "
+                           f"{k_s:.3g} N*m/rad now) or a stability range (controller.tuning_inertia_max, now "
+                           f"{result.range.inertia[1]:.3g} kg*m^2) that ends at the heaviest load the joint carries")
+            else:
+                w = math.sqrt(k_s / m)
+                out.append(f"at m_e {m:.3g} kg*m^2 the run keeps a {verdict}: the spring-load resonance "
+                           f"sqrt(k_s/m_e) = {w:.3g} rad/s against the torque loop's {bw:.3g} rad/s; a stiffer spring "
+                           f"(k_s {k_s:.3g} N*m/rad now) raises it, or narrow controller.tuning_inertia_min/max to "
+                           "the loads the joint carries")
+        elif c.id.startswith(("stability.", "margin.")) and isinstance(c.worst, dict) and c.worst.get("inertia"):
+            m = c.worst["inertia"]
+            out.append(f"{c.id} binds at m_e {m:.3g} kg*m^2, where the spring-load resonance sqrt(k_s/m_e) is "
+                       f"{math.sqrt(k_s / m):.3g} rad/s against the torque loop's {bw:.3g} rad/s: a spring of another "
+                       f"k_s (now {k_s:.3g} N*m/rad) moves it, or narrow the declared range to the loads the joint "
+                       "carries")
+        elif c.id == "scenario.error_band":
+            out.append(f"the steady error {c.value:.3g} N*m exceeds the {c.bound:.3g} N*m band: the measured torque "
+                       f"is k_s ({k_s:.3g} N*m/rad) times the encoders' deflection, so finer encoders or a softer "
+                       "spring resolve it finer; or a wider controller.tuning_error_band")
+        elif c.id == "scenario.velocity_within_limit":
+            out.append(f"the velocity command sits at its limit {1 - c.value:.1%} of the time: a longer "
+                       "requirements.rotation_time or a faster motor or ratio")
+    return list(dict.fromkeys(out))
 
 
 def _passivity_constraints(c: Candidate, rng: TuningRange, k_s: float) -> list[Constraint]:
@@ -767,7 +829,7 @@ class TuningResult:
     def to_dict(self) -> dict[str, Any]:
         out = {"controller": self.controller, "gains": self.after.parameters, "scenario": self.search.get("scenario"),
                "range": self.range_record(), "before": self.before.summary(), "after": self.after.summary(),
-               "constraints": [c.to_dict() for c in self.after.constraints]}
+               "constraints": [c.to_dict() for c in self.after.constraints], "levers": tuning_levers(self)}
         if self.duty is not None:
             out["scenario_run"] = self.duty.record()
         return _json_safe(out)
@@ -786,6 +848,8 @@ def _candidate(controller: str, g: lm.Gains, grid: LoopGrid, system, scenario, d
                                 velocity_filter_pole=g.velocity_filter_pole, pi_zero=g.pi_zero)
     scen, sweep, run = simulate_candidate(tuned_system, scenario, controller, grid.range, duty)
     c = Candidate(g, parameter_values(g, k_s, controller), loop_figures(controller, g, grid), scen, sweep)
+    c.sweep_reasons = [str(x.get("reason") or "") if not ok else "" for (_, ok, _), x
+                       in zip(sweep, run.metrics[len(run.metrics) - len(sweep):])]
     c.constraints = constraints_of(c, controller, grid.range, k_s, w_a)
     return c, run
 
