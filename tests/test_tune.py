@@ -193,12 +193,13 @@ def test_cli_json_and_exit_code(tmp_path):
     res = CliRunner().invoke(app, ["tune", str(REFERENCE), "--out", str(out), "--json", "--scenario", "paper",
                                    "--iterations", str(ITERATIONS)])
     payload = json.loads(res.stdout)
-    assert set(payload) == {"controller", "gains", "scenario", "range", "before", "after", "constraints"}
+    assert set(payload) == {"controller", "gains", "scenario", "range", "before", "after", "constraints", "levers"}
     assert set(payload["gains"]) == {"torque_bandwidth", "dob_cutoff", "dob_damping"}
     for c in payload["constraints"]:
         assert set(c) >= {"id", "ok", "value", "bound"}
     met = all(c["ok"] for c in payload["constraints"])
     assert res.exit_code == (0 if met else 1)
+    assert payload["levers"] == [] or not met  # levers only for constraints that bind
     assert {p.name for p in out.iterdir()} == {".sea-output", "spec.toml", "tuning.md", "tuning.html", "bode.png",
                                                 "poles.png", "steps.png", "port.png"}
     by_id = {c["id"]: c for c in payload["constraints"]}
