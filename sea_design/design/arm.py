@@ -418,7 +418,7 @@ def _module_record(o: JointOutcome) -> dict:
         rec["com_module_frame"] = np.asarray(o.mass.com).tolist()
     ev = r.evaluation
     if ev is not None:
-        margins = {c.id: c.margin for c in ev.checks if c.evaluated and math.isfinite(c.margin)}  # 0 <= 0 reads -inf
+        margins = {c.id: c.margin for c in ev.checks if c.evaluated and math.isfinite(c.margin)}  # a zero bound gives +-inf
         worst = min(margins, key=margins.get)
         rec["margins"] = {**{k: margins[k] for k in (*_TORQUE_CHECKS, *_SPEED_CHECKS) if k in margins},
                           "smallest": {"check": worst, "margin": margins[worst]}}
