@@ -455,3 +455,107 @@ def _room(spec, L: ModuleStations, E: dict):
             cache.append(_by_group(E, spec.n, rows, 4))
         return cache[0]
     return get
+
+
+# ------------------------------------------------------------------------------- sizing rules (designed modules)
+#
+# `sea design` sizes the radial stations of a module it designs from its gears, springs and envelope with the rules
+# below; a spec (the reference's included) keeps the dimensions it states. Each rule is the smallest dimension the
+# layout checks above accept, so a designed module is as small as its parts allow and no larger.
+
+#: Wall the ground housing needs outside the gearbox housing: the plate bolts' M2.5 taps sit 3 mm inside the
+#: envelope radius, so the shell is the tap's 2.5 mm plus 2 x 1.125 mm of wall around it, [m] (the reference:
+#: (80 - 68) / 2 - 0.25 mm clearance - 1 mm of margin to the 80 mm envelope = 4.75 mm).
+GROUND_WALL = 4.75e-3
+#: The outer ball row's pitch radius lies this far inside the gearbox housing's outer radius (the reference's
+#: Ø56 mm row in its Ø68 mm housing), so the ground ring keeps the reference's section over the row, [m].
+OUTER_ROW_INSET = 6.0e-3
+#: Ball spacing on a pitch circle in ball diameters: the reference has 18 balls of 4 mm on Ø32 mm (1.40 d) and
+#: 30 on Ø56 mm (1.47 d); a designed bearing fills its circles at 1.40 d, the closer of the two.
+BALL_SPACING = 1.40
+#: Step of the designed pitch diameters, [m] (a bearing ring is turned or printed to 0.1 mm).
+PITCH_STEP = 0.1e-3
+
+
+def mm_up(x):
+    """x rounded up to the whole millimetre, [m] (1e-9 m of float noise tolerated)."""
+    return np.ceil(np.asarray(x) * 1e3 - 1e-6) * 1e-3
+
+
+def _mm_down(x):
+    """x rounded down to the whole millimetre, [m]."""
+    return np.floor(np.asarray(x) * 1e3 + 1e-6) * 1e-3
+
+
+def envelope_diameter_sized(housing_outer_diameter, motor_diameter, print_clearance):
+    """The module's diameter: the larger of the motor's and the gearbox housing's plus the clearance and the ground
+    housing's wall (layout.ground_shell with GROUND_WALL), whole mm, [m].
+
+    >>> round(float(envelope_diameter_sized(68e-3, 75e-3, 0.25e-3)) * 1e3, 3)   # the reference's Ø80 holds Ø78
+    78.0
+    """
+    return mm_up(np.maximum(motor_diameter, np.asarray(housing_outer_diameter) + 2 * (print_clearance + GROUND_WALL)))
+
+
+def housing_room(envelope_diameter, print_clearance):
+    """The largest gearbox housing outer diameter an envelope diameter holds (envelope_diameter_sized inverted),
+    whole mm, [m].
+
+    >>> round(float(housing_room(110e-3, 0.25e-3)) * 1e3, 3)
+    100.0
+    """
+    return _mm_down(np.asarray(envelope_diameter) - 2 * (print_clearance + GROUND_WALL))
+
+
+def housing_for_rim(radius, print_clearance, min_feature):
+    """The smallest housing outer diameter whose rim (4 wall units thick) leaves ``radius`` plus the print
+    clearance inside it (layout.spring_outer, layout.codewheel_rim, layout.encoder_radial), [m] (not rounded:
+    the search rounds the largest need of a design up to the whole mm, with the build spread's allowance)."""
+    return 2 * (np.asarray(radius) + print_clearance + 4 * wall_unit(min_feature))
+
+
+def housing_for_parts(spec, train: GearTrain):
+    """The smallest housing outer diameter the bought parts inside the rim ask, whatever the gears and springs:
+    the codewheel (layout.codewheel_rim) and the encoder module's outer corners (layout.encoder_radial), [m].
+    ``train``: any gear train (these stations do not depend on it)."""
+    L = module_layout(spec, train)
+    mr, mt = spec.encoder.module_size[0], spec.encoder.module_size[1]
+    reach = np.maximum(L.wheel_r, np.hypot(L.module_r0 + mr, mt / 2))
+    return housing_for_rim(reach, spec.gearbox.print_clearance, spec.gearbox.min_feature)
+
+
+def outer_row_pitch_diameter(housing_outer_diameter):
+    """The outer ball row's pitch diameter: OUTER_ROW_INSET inside the housing's outer radius, [m]."""
+    return np.asarray(housing_outer_diameter) - 2 * OUTER_ROW_INSET
+
+
+def ball_count(pitch_diameter, ball_diameter):
+    """Balls on a pitch circle at BALL_SPACING ball diameters apart (the spec's own limit is n d < pi D).
+
+    >>> int(ball_count(56e-3, 4e-3))   # the reference's outer row has 30 at 1.47 d
+    31
+    """
+    return np.floor(np.pi * np.asarray(pitch_diameter) / (BALL_SPACING * ball_diameter) + 1e-9)
+
+
+def inner_row_sizing(train: GearTrain, spec):
+    """The inner ball row of a designed module's bearing from its gear train, and the housing it needs, [m].
+
+    The row's race on the carrier cap (pitch radius less 0.7 ball radii) lies between the sun hub plus clearance
+    and two walls (layout.bearing_inner_ring) and the ring gear's tips less clearance (layout.bearing_inner_row);
+    the pitch radius is put in the middle of that room, but no further out than leaves the middle ring four wall
+    units between its two races under the outer row (whose radius follows the housing: outer_row_pitch_diameter).
+    Returns (the inner pitch diameter in PITCH_STEP steps, the smallest housing outer diameter for it and for the
+    ring gear's wall (gearbox.ring_wall: 4 min_feature outside the ring's root circle), not rounded), [m].
+    """
+    gb, br = spec.gearbox, spec.bearing
+    c, f, b_r = gb.print_clearance, wall_unit(gb.min_feature), br.ball_diameter / 2
+    hub_r = train.d_f["sun"] / 2 - HUB_STEP
+    lo = hub_r + c + 2 * f + 0.7 * b_r                   # pitch radius at the hub's limit
+    hi = train.d_a["ring"] / 2 - c + 0.7 * b_r           # pitch radius at the ring tips' limit
+    gap = 1.4 * b_r + 4 * f                              # pitch radii of the two rows apart, at least
+    lo_step = np.ceil(lo / PITCH_STEP - 1e-6) * PITCH_STEP
+    housing = np.maximum(train.d_f["ring"] + 8 * gb.min_feature, 2 * (lo_step + gap + OUTER_ROW_INSET))
+    r1 = np.minimum((lo + hi) / 2, outer_row_pitch_diameter(housing) / 2 - gap)
+    r1 = np.maximum(np.floor(r1 / PITCH_STEP + 1e-6) * PITCH_STEP, lo_step)
+    return 2 * r1, housing

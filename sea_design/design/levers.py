@@ -153,3 +153,56 @@ def _bisect(spec, base, brackets) -> list[float]:
         good = np.where(ok, mid, good)
         bad = np.where(ok, bad, mid)
     return [float(g) for g in good]
+
+
+# ----------------------------------------------------------------------------- levers of `sea design`'s requirements
+
+#: Display of the requirement levers' figures.
+_MM = 1e3
+
+
+def drive_levers(tau_req: float, w_req: float, motors, ratio_lo: float, ratio_hi: float,
+                 diameter_for_ratio=None) -> list[dict]:
+    """What would meet a joint's torque and speed when no design of the search does: the lever and its figure.
+
+    A lossless gear train keeps the power: a motor rated tau_m at w_m (either frame) gives tau_req and w_req at
+    the output through a ratio N_i^o only if w_req / w_m <= N_i^o <= tau_m / tau_req (motor-shaft ratings), which
+    needs tau_m w_m >= tau_req w_req. So:
+
+    - no catalogue motor has the power (tau_m w_m < tau_req w_req): no gearing helps; the lever is a motor of at
+      least that power, at the torque and speed the one-stage train's lowest ratio ``ratio_lo`` would ask of it;
+    - a motor has the power but its ratio window lies below the trains the room holds (tau_m / tau_req <
+      ratio_lo): the lever is a lower ratio, from a larger ring (``diameter_for_ratio(N)``: the smallest envelope
+      diameter whose one-stage trains reach N, or None) or a second stage;
+    - the window lies above the trains' highest ratio ``ratio_hi`` (w_req / w_m > ratio_hi): a faster motor.
+
+    ``motors``: catalogue motors (rated_torque, rated_speed, rating_frame). Returns dicts {"lever", "value",
+    "unit", "text"}; empty when some motor's window meets the trains' range (then gearing is not what binds).
+    """
+    best = max(motors, key=lambda m: m.rated_torque * m.rated_speed)
+    P_req, P_best = tau_req * w_req, best.rated_torque * best.rated_speed
+    if P_best < P_req:
+        tau_m, w_m = tau_req * ratio_lo, w_req / ratio_lo
+        return [{"lever": "motor", "value": P_req, "unit": "W",
+                 "text": f"no gear ratio turns the catalogue's motors into {tau_req:.4g} N*m at {w_req:.4g} rad/s "
+                         f"({P_req:.3g} W; the most powerful, {best.name}, is rated {P_best:.3g} W): a motor of at "
+                         f"least {P_req:.3g} W, e.g. {tau_m:.3g} N*m at {w_m:.3g} rad/s at its shaft through the "
+                         f"lowest one-stage ratio the room holds, N_i^o {ratio_lo:.4g}"}]
+    window = [(m, w_req / m.rated_speed, m.rated_torque / tau_req) for m in motors
+              if m.rated_torque * m.rated_speed >= P_req]
+    if any(lo <= ratio_hi and hi >= ratio_lo for _, lo, hi in window):
+        return []
+    m, lo, hi = max(window, key=lambda t: t[2])
+    if hi < ratio_lo:
+        text = (f"{m.name} has the power ({m.rated_torque * m.rated_speed:.3g} W of {P_req:.3g} W) but needs N_i^o "
+                f"of at most {hi:.4g} for {tau_req:.4g} N*m (a motor of at least {tau_req * ratio_lo:.3g} N*m at "
+                f"N_i^o {ratio_lo:.4g}, the lowest one-stage ratio the room holds)")
+        D = diameter_for_ratio(hi) if diameter_for_ratio is not None else None
+        if D is not None:
+            return [{"lever": "diameter", "value": D, "unit": "m",
+                     "text": text + f"; or a diameter of {D * _MM:.0f} mm, whose one-stage trains reach it"}]
+        return [{"lever": "second_stage", "value": hi, "unit": "",
+                 "text": text + f"; or a second gear stage: no one-stage train of the search reaches {hi:.4g}"}]
+    return [{"lever": "motor_speed", "value": w_req / ratio_hi, "unit": "rad/s",
+             "text": f"the trains' highest ratio N_i^o {ratio_hi:.4g} needs a motor of at least "
+                     f"{w_req / ratio_hi:.4g} rad/s rated speed"}]

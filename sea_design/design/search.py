@@ -13,12 +13,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 
 from sea_design.calc import actuator, springs as en13906
 from sea_design.calc.batch import evaluate_table
-from sea_design.calc.layout import axial_needs, module_layout, post_corners, radial_box
+from sea_design.calc import layout as sizing
+from sea_design.calc.layout import GROUND_WALL, axial_needs, module_layout, post_corners, radial_box  # noqa: F401
 from sea_design.calc.planetary import gear_train
 from sea_design.calc.spring_element import layout_fits, layout_symmetric, rate_small_angle
 from sea_design.spec.tolerances import spec_variant
@@ -115,6 +117,28 @@ def _passes(res, ids) -> np.ndarray:
     return ok
 
 
+# ------------------------------------------------------------------------------------------ the room
+
+
+def room_template(template, diameter, fixed: dict):
+    """The template the search varies, with the room the envelope gives: the gearbox housing as large as
+    ``diameter`` (the envelope diameter allowed, or the one the file fixes) holds (calc.layout.housing_room), the
+    outer ball row under it (calc.layout.outer_row_pitch_diameter). The trains and springs are enumerated in this
+    room; each design then gets the smallest housing its own train and springs ask (combine_motor). A housing
+    diameter the requirements file fixes is kept."""
+    c = template.gearbox.print_clearance
+    H = fixed.get("gearbox.housing_outer_diameter", float(sizing.housing_room(diameter, c)))
+    return spec_variant(template, _housing_fields(template, H, float(sizing.envelope_diameter_sized(
+        H, 0.0, c)) if "envelope.diameter" not in fixed else fixed["envelope.diameter"]))
+
+
+def _housing_fields(template, H, D) -> dict:
+    """The spec fields a housing outer diameter H and an envelope diameter D set (the outer row follows H)."""
+    D2 = float(sizing.outer_row_pitch_diameter(H))
+    return {"gearbox.housing_outer_diameter": H, "envelope.diameter": D, "bearing.outer_pitch_diameter": D2,
+            "bearing.outer_balls": int(sizing.ball_count(D2, template.bearing.ball_diameter))}
+
+
 # ---------------------------------------------------------------------------------------- length rules
 
 
@@ -201,6 +225,8 @@ class Trains:
     stress_per_torque: np.ndarray  # largest root stress x face width / output torque, [Pa*m/(N*m)]
     tried: int = 0
     margin: np.ndarray = field(default=None)
+    #: The smallest gearbox housing outer diameter each train asks (its ring's wall, its bearing rows), [m].
+    housing: np.ndarray = field(default=None)
     #: layout.sun_bore_wall's value less its bound with the template's motor shaft, and how it moves per metre
     #: of shaft diameter (the hub's wall is its root radius less the shaft's).
     sun_wall: np.ndarray = field(default=None)
@@ -246,6 +272,8 @@ def _choices(fixed, key, default):
     return [fixed[key]] if key in fixed else list(default)
 
 
+#: The inner ball row's fields each train sets (calc.layout.inner_row_sizing).
+_ROW_FIELDS = ("bearing.inner_pitch_diameter", "bearing.inner_balls")
 TRAIN_FIELDS = ("sun_teeth", "planet_teeth", "ring_teeth", "planets", "module", "profile_shift_sun",
                 "profile_shift_planet", "profile_shift_ring")
 
@@ -257,14 +285,17 @@ def _check_trains(template, cand, spread: Spread = NO_SPREAD) -> Trains:
     n = len(cand)
     if n == 0:
         z = np.zeros(0)
-        return Trains({f"gearbox.{name}": z for name in TRAIN_FIELDS}, z, z, z, tried=0, margin=z, sun_wall=z)
+        return Trains({f"gearbox.{name}": z for name in TRAIN_FIELDS} | {k: z for k in _ROW_FIELDS}, z, z, z,
+                      tried=0, margin=z, housing=z, sun_wall=z)
     table = {f"gearbox.{name}": cand[:, i] for i, name in enumerate(TRAIN_FIELDS)}
+    teeth = {name: cand[:, i] for i, name in enumerate(TRAIN_FIELDS)}
+    D1, housing = sizing.inner_row_sizing(gear_train(SimpleNamespace(**{**dict(template.gearbox), **teeth})), template)
+    table |= {"bearing.inner_pitch_diameter": D1,
+              "bearing.inner_balls": sizing.ball_count(D1, template.bearing.ball_diameter)}
     res = evaluate_table(template, table)
     ids = train_checks(res.checks)
-    ok = _passes(res, ids)
-    wall = res.checks["gearbox.ring_wall"]
     hod = template.gearbox.housing_outer_diameter  # printed: its radius strays by half the diameter's spread
-    ok &= wall.value >= wall.bound + spread.allowance(("gearbox.housing_outer_diameter", hod)) / 2
+    ok = _passes(res, ids) & (housing + spread.allowance(("gearbox.housing_outer_diameter", hod)) <= hod + 1e-9)
     b0, tau0 = template.gearbox.face_width, res.value("spring.torque_max_output")
     stress = np.full(n, -np.inf)
     for key in ("gearbox.root_stress_vdi2736_sun", "gearbox.root_stress_vdi2736_planet", "gearbox.root_stress_lewis"):
@@ -275,9 +306,9 @@ def _check_trains(template, cand, spread: Spread = NO_SPREAD) -> Trains:
             ok &= c.evaluated
     keep = ok & np.isfinite(stress)
     wall_sun = res.checks["layout.sun_bore_wall"]
-    var = {f"gearbox.{name}": cand[keep, i] for i, name in enumerate(TRAIN_FIELDS)}
+    var = {k: np.asarray(table[k])[keep] for k in (*(f"gearbox.{name}" for name in TRAIN_FIELDS), *_ROW_FIELDS)}
     return Trains(var, res.value("gearbox.ratio_input_output")[keep], res.value("gearbox.ratio_output_housing")[keep],
-                  stress[keep], tried=n, margin=_margin(res, ids)[keep],
+                  stress[keep], tried=n, margin=_margin(res, ids)[keep], housing=housing[keep],
                   sun_wall=(wall_sun.value - wall_sun.bound)[keep], sun_wall_slope=_shaft_slope(template))
 
 
@@ -295,7 +326,18 @@ def _shaft_slope(template, step: float = 1e-3) -> float:
 MEAN_DIAMETERS = tuple(np.round(np.arange(3.0, 8.01, 0.25), 3) * 1e-3)
 INDEX_RANGE = (4.0, 16.0)
 ACTIVE_COILS = tuple(np.arange(3.0, 14.01, 0.5))
-CENTERLINE_RADII = tuple(np.arange(19.0, 29.01, 1.0) * 1e-3)
+#: Smallest spring centreline radius tried, [m]; the largest is the room's (centerline_radii), in 1 mm steps.
+CENTERLINE_RADIUS_MIN = 19e-3
+
+
+def centerline_radii(template) -> tuple:
+    """Spring centreline radii from CENTERLINE_RADIUS_MIN to the housing rim's inner radius less the clearance
+    (where no coil fits any more), 1 mm steps, [m]: a larger housing gives the springs a longer lever."""
+    St = module_layout(template, gear_train(template.gearbox))
+    top = math.floor((St.rim_in - St.c) * 1e3 + 1e-6)
+    return tuple(np.arange(CENTERLINE_RADIUS_MIN * 1e3, top + 0.01, 1.0) * 1e-3)
+
+
 #: Slider-seat offset as a fraction of the free length (the reference: 5.04 / 14.8 = 0.34).
 OFFSET_FRACTIONS = (0.3, 0.34, 0.4)
 #: Extra free length over the shortest the solid margin allows, [m].
@@ -321,6 +363,8 @@ class Springs:
     z_check: np.ndarray = field(default=None)
     #: Springs the spread filter left out (their z below the search's).
     thin: int = 0
+    #: The smallest gearbox housing outer diameter each spring element asks (its outermost coil or post), [m].
+    housing: np.ndarray = field(default=None)
 
 
 def tensile_strength(d):
@@ -341,7 +385,7 @@ def enumerate_springs(template, fixed: dict, tau_needed_h: float, od_max: float,
         _choices(fixed, "spring_element.wire_diameter", WIRE_DIAMETERS),
         _choices(fixed, "spring_element.mean_diameter", MEAN_DIAMETERS),
         _choices(fixed, "spring_element.active_coils", ACTIVE_COILS),
-        _choices(fixed, "spring_element.centerline_radius", CENTERLINE_RADII),
+        _choices(fixed, "spring_element.centerline_radius", centerline_radii(template)),
         FREE_LENGTH_EXTRA, OFFSET_FRACTIONS, indexing="ij")).reshape(6, -1)
     d, Dm, n, r, extra, frac = grid
     tried = d.size
@@ -433,7 +477,7 @@ def _check_springs(template, var, tried, screened, spread: Spread = NO_SPREAD) -
     n = len(var["spring_element.wire_diameter"])
     if n == 0:
         return Springs({k: v[:0] for k, v in var.items()}, *(np.zeros(0) for _ in range(4)), tried, screened,
-                       np.zeros(0), np.zeros(0), np.zeros(0, dtype=object), 0)
+                       np.zeros(0), np.zeros(0), np.zeros(0, dtype=object), 0, np.zeros(0))
     table = {**var, "spring_element.preload": np.zeros(n)}
     res = evaluate_table(template, table)
     ids = spring_checks(res.checks)
@@ -447,9 +491,20 @@ def _check_springs(template, var, tried, screened, spread: Spread = NO_SPREAD) -
         keep = z >= spread.z
         idx, z, sig_tau, worst = idx[keep], z[keep], sig_tau[keep], worst[keep]
     mass = res.value("mri.metal_mass")  # the springs' wire and the template's fasteners
+    gb, se = template.gearbox, template.spring_element
+    # the outermost coil's radius strays with the seat radii and the coil, the rim with half the housing's spread
+    H = gb.housing_outer_diameter
+    spare = spread.z * np.sqrt(sum(spread.sigma(p, var[p]) ** 2 for p in (
+        "spring_element.centerline_radius", "spring_element.slider_seat_offset"))
+        + sum((spread.sigma(p, v) / 2) ** 2 for p, v in (
+            ("spring_element.mean_diameter", var["spring_element.mean_diameter"]),
+            ("spring_element.wire_diameter", var["spring_element.wire_diameter"]),
+            ("gearbox.housing_outer_diameter", H)))) if spread.z else 0.0
+    housing = sizing.housing_for_rim(res.checks["layout.spring_outer"].bound + spare, gb.print_clearance,
+                                     gb.min_feature)
     return Springs({k: v[idx] for k, v in var.items()}, res.value("spring.stiffness_housing")[idx],
                    res.value("spring.torque_max_housing")[idx], mass[idx], _margin(res, ids)[idx],
-                   tried, screened, z, sig_tau, worst, thin)
+                   tried, screened, z, sig_tau, worst, thin, np.broadcast_to(housing, (n,))[idx])
 
 
 def spring_spread(template, table: dict, spread: Spread):
@@ -506,29 +561,36 @@ class Motors:
     texts: dict[str, list[str]] = field(default_factory=dict)
 
 
-#: Wall the ground housing needs outside the gearbox housing (plate bolt taps at r - 3 mm, M2.5), [m].
-GROUND_WALL = 4.75e-3
-
-
-def envelope_diameter(motor, template, fixed=None):
-    """The module's diameter: the larger of the motor's and the gearbox housing's plus the clearance and the ground
-    housing's wall, in whole millimetres (or the user's fixed diameter), [m]."""
+def envelope_diameter(motor, template, fixed=None, housing=None):
+    """The smallest module diameter with this motor: the larger of the motor's and the gearbox housing's plus the
+    clearance and the ground housing's wall (calc.layout.envelope_diameter_sized), whole mm, [m]; the housing
+    the smallest the bought parts inside its rim ask (calc.layout.housing_for_parts) unless given. The user's
+    fixed diameter where there is one."""
     if fixed is not None:
         return fixed
     gb = template.gearbox
-    D = max(motor.diameter, gb.housing_outer_diameter + 2 * (gb.print_clearance + GROUND_WALL))
-    return float(np.ceil(D * 1e3 - 1e-9) * 1e-3)
+    H = parts_housing(template) if housing is None else housing
+    return float(sizing.envelope_diameter_sized(H, motor.diameter, gb.print_clearance))
 
 
-def check_motors(motors, template, fixed_diameter=None) -> Motors:
-    """Every motor (with its envelope diameter) through the batch API over the template: MOTOR_CHECKS' margins."""
+def parts_housing(template) -> float:
+    """The smallest housing the codewheel and the encoder module ask (calc.layout.housing_for_parts), [m]."""
+    return float(sizing.housing_for_parts(template, gear_train(template.gearbox)))
+
+
+def check_motors(motors, template, fixed_diameter=None, fixed_housing=None) -> Motors:
+    """Every motor at its smallest envelope diameter (envelope_diameter) through the batch API over the template:
+    MOTOR_CHECKS' margins. A larger housing or diameter a design asks only widens the walls these checks read."""
     fields = ("rated_torque", "rated_speed", "velocity_limit", "velocity_bandwidth", "diameter", "thickness",
               "shaft_diameter", "shaft_flat", "shaft_length", "bolt_circle")
     table = {f"motor.{f}": np.array([float(getattr(m, f)) for m in motors]) for f in fields}
     table["motor.rating_frame"] = np.array([m.rating_frame for m in motors])
     table["motor.velocity_limit_frame"] = np.array([m.velocity_limit_frame for m in motors])
-    D = np.array([envelope_diameter(m, template, fixed_diameter) for m in motors])
-    table["envelope.diameter"] = D
+    D = np.array([envelope_diameter(m, template, fixed_diameter, fixed_housing) for m in motors])
+    c, H_room = template.gearbox.print_clearance, template.gearbox.housing_outer_diameter
+    H = np.minimum(sizing.housing_room(D, c), H_room) if fixed_housing is None else np.full(len(D), fixed_housing)
+    table |= {k: np.array([_housing_fields(template, h, d)[k] for h, d in zip(H, D)])
+              for k in _housing_fields(template, H_room, D[0] if len(D) else 0.0)}
     res = evaluate_table(template, table)
     ids = [k for k in MOTOR_CHECKS if k in res.checks]
     margins = {k: np.where(res.checks[k].applies & res.checks[k].evaluated, res.checks[k].margin, np.inf) for k in ids}
@@ -547,7 +609,8 @@ MOTOR_DENSITY = 3000.0
 
 #: Coupled checks the combination evaluates (the same ids as evaluate's), for the shortfall report.
 COUPLED = ("requirements.torque_motor", "requirements.speed_motor", "requirements.speed_limit",
-           "requirements.torque_spring", "envelope.max_length", "envelope.max_diameter", "design.stiffness_min",
+           "requirements.torque_spring", "envelope.max_length", "envelope.max_diameter", "gearbox.housing_room",
+           "design.stiffness_min",
            "design.stiffness_max", "gearbox.ratio_min", "gearbox.ratio_max", "layout.sun_bore_wall")
 
 
@@ -603,7 +666,8 @@ def combine_motor(i_motor: int, motor, tr: Trains, sp: Springs, template, rules:
     spread_length = spread.allowance(("envelope.spring_element_length", sel), ("envelope.gearbox_length", gl),
                                      ("envelope.bearing_length", env.bearing_length),
                                      ("envelope.mounting_plate_thickness", env.mounting_plate_thickness))
-    D = float(mot.diameter[i_motor])
+    H, D, fit, spread_D = design_diameters(motor, tr.housing[ti], sp.housing[si], mot, i_motor, goal, template,
+                                           spread)
     V = actuator.volume_cylinder(D, length)
     P = actuator.power_output(motor.rated_torque, motor.rated_speed)
     motor_mass = motor.mass if motor.mass is not None else \
@@ -616,7 +680,7 @@ def combine_motor(i_motor: int, motor, tr: Trains, sp: Springs, template, rules:
                "requirements.speed_limit": rel(w_lim, w_req),
                "requirements.torque_spring": rel(tau_out * (1 - z_tau), tau_req),
                "envelope.max_length": rel(goal["length_max"], length + spread_length),
-               "envelope.max_diameter": np.full(ti.size, rel(goal["diameter_max"], D)),
+               "envelope.max_diameter": rel(goal["diameter_max"], D + spread_D), "gearbox.housing_room": fit,
                "layout.sun_bore_wall": sun / (2 * gb.min_feature)}
     margins.update({k: np.full(ti.size, v[i_motor]) for k, v in mot.margins.items()})
     for key, value, bound, sense in (("design.stiffness_min", k_s, goal.get("stiffness_min"), 1),
@@ -626,10 +690,33 @@ def combine_motor(i_motor: int, motor, tr: Trains, sp: Springs, template, rules:
         if bound is not None:
             margins[key] = rel(value, bound) if sense > 0 else rel(bound, value)
     figures = {"power_density": actuator.power_density(P, V), "mass": mass, "stiffness": k_s, "length": length,
-               "diameter": np.full(ti.size, D), "face_width": b, "gearbox_length": gl, "spring_element_length": sel,
+               "diameter": D, "housing": H, "outer_pitch": sizing.outer_row_pitch_diameter(H),
+               "outer_balls": sizing.ball_count(sizing.outer_row_pitch_diameter(H), template.bearing.ball_diameter),
+               "face_width": b, "gearbox_length": gl, "spring_element_length": sel,
                "ratio": N_io, "torque_output_spring": tau_out, "torque_output_motor": tau_m, "speed_output": w_m,
                "power": np.full(ti.size, P)}
     return Combination(np.full(ti.size, i_motor), ti, si, figures, margins)
+
+
+def design_diameters(motor, train_housing, spring_housing, mot: Motors, i_motor: int, goal: dict, template,
+                     spread: Spread = NO_SPREAD):
+    """Each design's gearbox housing outer diameter and envelope diameter, [m], and the margin of the housing
+    against the room (>= 0 fits): the smallest housing its train (ring wall, bearing rows), its springs (the rim
+    over the outermost coil) and the bought parts inside the rim ask, whole mm; the envelope diameter from it and
+    the motor's (calc.layout.envelope_diameter_sized). A housing or envelope diameter the file fixes is kept.
+    The fourth value is z sigma of the envelope diameter's spread, which its bound keeps."""
+    c, room = template.gearbox.print_clearance, template.gearbox.housing_outer_diameter
+    # printed: the housing's radius strays by half its diameter's spread, which the ring's wall and the parts'
+    # room keep (the springs' need holds it with their own spread already, _check_springs)
+    spare = spread.allowance(("gearbox.housing_outer_diameter", room))
+    need = sizing.mm_up(np.maximum(np.maximum(train_housing, parts_housing(template)) + spare, spring_housing))
+    H = np.full(need.shape, room) if goal.get("housing") is not None else need
+    if goal.get("diameter") is not None:
+        D = np.full(need.shape, goal["diameter"])
+        room = min(room, float(sizing.housing_room(goal["diameter"], c)))
+    else:
+        D = np.maximum(sizing.envelope_diameter_sized(H, motor.diameter, c), mot.diameter[i_motor])
+    return H, D, (room - need) / room, spread.allowance(("envelope.diameter", D))
 
 
 def pareto_front(objectives: np.ndarray) -> np.ndarray:

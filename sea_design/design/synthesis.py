@@ -286,8 +286,10 @@ def _base(request: Request):
             "stiffness_min": request.stiffness_min, "stiffness_max": request.stiffness_max,
             "ratio_min": request.fixed_si.get("gearbox.ratio_min"), "ratio_max": request.fixed_si.get("gearbox.ratio_max"),
             "face_width": request.fixed_si.get("gearbox.face_width"),
-            "diameter": request.fixed_si.get("envelope.diameter")}
-    return template, goal
+            "diameter": request.fixed_si.get("envelope.diameter"),
+            "housing": request.fixed_si.get("gearbox.housing_outer_diameter")}
+    room = goal["diameter"] if goal["diameter"] is not None else goal["diameter_max"]
+    return search.room_template(template, room, request.fixed_si), goal
 
 
 def _rank_key(objective: str, fig: dict, robust: np.ndarray, limit: int | None = None) -> np.ndarray:
@@ -345,7 +347,7 @@ TRAIN_CHUNK = 64
 def _combine_all(request, template, goal, trains, springs, progress, seed, spread):
     motors = _motors(request)
     rules = search.length_rules(template)
-    checked = search.check_motors(motors, template, goal.get("diameter"))
+    checked = search.check_motors(motors, template, goal.get("diameter"), goal.get("housing"))
     rng = np.random.default_rng(seed)
     kept, best_miss, evaluated, best_each = [], None, 0, {}
     for i, motor in enumerate(motors):
@@ -410,6 +412,8 @@ def _candidate(motor, trains, springs, c, j) -> Candidate:
     var["envelope.gearbox_length"] = fig["gearbox_length"]
     var["envelope.spring_element_length"] = fig["spring_element_length"]
     var["envelope.diameter"] = fig["diameter"]
+    var["gearbox.housing_outer_diameter"] = fig["housing"]
+    var["bearing.outer_pitch_diameter"], var["bearing.outer_balls"] = fig["outer_pitch"], fig["outer_balls"]
     var["_train"], var["_spring"] = ti, si
     return Candidate(motor, var, fig, margins)
 
@@ -438,7 +442,12 @@ _WRITE = {
     "spring_element.slider_seat_offset": (_mm, "chosen by the search (a fraction of the free length)"),
     "spring_element.rate": (lambda v: f"{v / 1e3:.6g} N/mm", "EN 13906-1 G d^4 / (8 D^3 n) of the chosen spring (order it to this rate)"),
     "spring_element.tensile_strength": (lambda v: f"{v / 1e6:.6g} MPa", "1.4401 wire at this diameter (reconstructed: replace with EN 10270-3's table value)"),
-    "envelope.diameter": (_mm, "geometry rule: max(motor diameter, gearbox housing + 2 x (clearance + 4.75 mm wall)), whole mm"),
+    "envelope.diameter": (_mm, "sizing rule (calc/layout.py): max(motor diameter, gearbox housing + 2 x (clearance + 4.75 mm wall)), whole mm"),
+    "gearbox.housing_outer_diameter": (_mm, "sizing rule (calc/layout.py): the smallest whole mm that holds the ring gear's wall, the bearing rows, the springs' outermost coil and the codewheel inside the rim"),
+    "bearing.inner_pitch_diameter": (_mm, "sizing rule (calc/layout.py): the middle of the room between the sun hub and the ring's tips, 0.1 mm steps"),
+    "bearing.inner_balls": (lambda v: int(round(v)), "sizing rule (calc/layout.py): balls 1.40 ball diameters apart on the pitch circle"),
+    "bearing.outer_pitch_diameter": (_mm, "sizing rule (calc/layout.py): 6 mm inside the housing's outer radius (as the reference's row)"),
+    "bearing.outer_balls": (lambda v: int(round(v)), "sizing rule (calc/layout.py): balls 1.40 ball diameters apart on the pitch circle"),
     "envelope.gearbox_length": (_mm, "layout rule (calc/layout.py): max(4 clearances + 2 carrier plates + face width + 2 f wall, motor shaft end at the carrier plate) + z sigma of the printed lengths, 0.5 mm steps"),
     "envelope.spring_element_length": (_mm, "layout rule (calc/layout.py): max(spring height, encoder stack, bearing sleeve) + z sigma of the printed length and coil, 0.5 mm steps"),
 }
@@ -615,6 +624,7 @@ def synthesise(request: Request, seed: int = 0, progress: Callable[[str], None] 
         binding = [_yield_binding(request, kept)]
     else:
         binding = _binding(request, goal, trains, springs, best_miss, log)
+        binding += _drive_levers(request, base, goal, trains, binding, spread=allow)
     closest = best_miss[0] if chosen is None and best_miss else None
     return Result(request, chosen is not None, chosen, data, prov or {}, front, binding, ev, stats, closest)
 
@@ -805,6 +815,40 @@ def _binding(request, goal, trains, springs, best_miss, log) -> list[dict]:
     return out
 
 
+#: The checks a lever of the drive (motor, ratio, diameter) answers.
+_DRIVE = ("requirements.torque_motor", "requirements.speed_motor", "requirements.speed_limit")
+#: The largest envelope diameter a lever is looked for up to, as a multiple of the one allowed.
+LEVER_DIAMETER_SPAN = 2.5
+
+
+def _drive_levers(request, template, goal, trains, binding, spread=search.NO_SPREAD) -> list[dict]:
+    """Rows naming the lever that would meet the torque and speed when the drive binds (design/levers.py):
+    a motor of some power, a larger diameter whose one-stage trains reach the ratio needed, or a second stage."""
+    from sea_design.design.levers import drive_levers
+
+    if not len(trains.N_io) or not any(b["check"] in _DRIVE for b in binding):
+        return []
+    motors = _motors(request)
+
+    def diameter_for_ratio(ratio):
+        if goal.get("diameter") is not None or goal.get("housing") is not None:
+            return None  # the file fixes the diameter: no larger one is a lever
+        wide = search.room_template(template, goal["diameter_max"] * LEVER_DIAMETER_SPAN, request.fixed_si)
+        far = search.enumerate_trains(wide, request.fixed_si, spread=spread)
+        ok = far.N_io <= ratio
+        if not ok.any():
+            return None
+        spare = spread.allowance(("gearbox.housing_outer_diameter", wide.gearbox.housing_outer_diameter))
+        H = float(search.sizing.mm_up(max(float(np.min(far.housing[ok])) + spare, search.parts_housing(template))))
+        fit = [m for m in motors if m.rated_torque / ratio >= goal["torque"] * (1 - 1e-9)]
+        return min((search.envelope_diameter(m, template, housing=H) for m in fit), default=None)
+
+    rows = drive_levers(goal["torque"], goal["speed"], motors, float(trains.N_io.min()), float(trains.N_io.max()),
+                        diameter_for_ratio)
+    return [{"check": f"lever.{r['lever']}", "margin": None, **r, "text": f"lever.{r['lever']}: {r['text']}"}
+            for r in rows]
+
+
 def header(result: Result) -> list[str]:
     r, c = result.request, result.chosen
     lines = [f"{r.name}: synthesised by `sea design` from {r.source or 'a requirements table'}.", "",
@@ -869,7 +913,8 @@ def yield_record(result: Result) -> dict:
 
 
 def write_outputs(result: Result, out: Path, top: int = 50, extras: bool = True) -> list[str]:
-    """DIR/spec.toml (when found), candidates.csv / .json and pareto.png (extras), atomically; file names."""
+    """DIR/spec.toml (when found), candidates.json, and candidates.csv and pareto.png where the search has designs
+    to list (extras), atomically; the file names written."""
     import csv
     import json
 
@@ -882,19 +927,21 @@ def write_outputs(result: Result, out: Path, top: int = 50, extras: bool = True)
             (tmp / "spec.toml").write_text(spec_toml(result.spec_dict, result.provenance, header(result)),
                                            encoding="utf-8")
             written.append("spec.toml")
-        if extras:
+        if extras and rows:  # no design, no table (candidates.json says why)
             keys = sorted({k for r in rows for k in r}, key=lambda k: (not k.startswith(("rank", "chosen", "motor")),
                                                                       not k.startswith("objective."), k))
             with open(tmp / "candidates.csv", "w", newline="", encoding="utf-8") as fh:
                 w = csv.DictWriter(fh, fieldnames=keys)
                 w.writeheader()
                 w.writerows(rows)
+            _plot(result, tmp / "pareto.png")
+            written += ["candidates.csv", "pareto.png"]
+        if extras:
             payload = {"found": result.found, "objective": result.request.objective, "binding": result.binding,
                        "yield": yield_record(result), "stats": result.stats, "request": request_record(result.request),
                        "pareto_front": rows}
             (tmp / "candidates.json").write_text(json.dumps(payload, indent=2, default=float) + "\n")
-            _plot(result, tmp / "pareto.png")
-            written += ["candidates.csv", "candidates.json", "pareto.png"]
+            written.append("candidates.json")
     return written
 
 
