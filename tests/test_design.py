@@ -9,6 +9,7 @@ that give at most about 2.5 N*m through the searched ratios.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -179,7 +180,13 @@ def test_infeasible_exits_1_with_binding(tmp_path):
     assert best and all(b["value"] < b["best_value"] < b["needed"] and b["margin"] < b["best_margin"] < 0
                         for b in best if b["check"].startswith("requirements."))
     assert all("the best of any design" in b["text"] for b in best)
+    # No ratio gives 14.715 N*m at 90 deg/s (23.1 W) from the WLG-75-R's 0.75 N*m x 16 rad/s (12 W): a motor is
+    # the lever, at least the joint's power (design/levers.drive_levers).
+    lever = next(b for b in payload["binding"] if b["check"] == "lever.motor")
+    assert lever["value"] == pytest.approx(14.715 * math.pi / 2, rel=1e-3) and "a motor of at least 23.1 W" in lever["text"]
     assert not (out / "spec.toml").exists()
+    assert not (out / "candidates.csv").exists() and not (out / "pareto.png").exists()
+    assert json.loads((out / "candidates.json").read_text())["found"] is False
 
 
 @pytest.mark.parametrize("edit, message", [

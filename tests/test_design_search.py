@@ -99,9 +99,7 @@ def _brute_force(request, ratio_range):
                 var["envelope.gearbox_length"] = float(search.gearbox_length(rules, b, motor.shaft_length, base))
                 var["envelope.spring_element_length"] = float(search.spring_element_length(
                     rules, od, sv["spring_element.wire_diameter"]))
-                hod = base.gearbox.housing_outer_diameter
-                var["envelope.diameter"] = math.ceil(max(motor.diameter, hod + 2 * (base.gearbox.print_clearance
-                                                         + search.GROUND_WALL)) * 1e3 - 1e-9) * 1e-3
+                var.update(_sized(base, motor, {**tv, **sv}))
                 cand = synthesis.Candidate(motor, var, {}, {})
                 ev = evaluate(synthesis.spec_from_dict(synthesis.build_spec_dict(request, cand, ratio_range)[0],
                                                        "<brute force>"))
@@ -114,6 +112,27 @@ def _brute_force(request, ratio_range):
             if ev.passed:
                 feasible[_key(var, MOTOR)] = ev
     return feasible
+
+
+def _sized(base, motor, var):
+    """The housing, bearing and envelope diameter calc/layout.py's sizing rules give a design: the housing the
+    smallest whole mm over its train's need (ring wall, bearing rows), its springs' (the rim over the outermost
+    coil: evaluate's layout.spring_outer at the room) and the bought parts'; the envelope from it and the motor."""
+    from sea_design.calc import layout
+    from sea_design.calc.planetary import gear_train
+    from sea_design.spec.tolerances import spec_variant
+
+    spec = spec_variant(base, var)
+    gb, train = spec.gearbox, gear_train(spec.gearbox)
+    D1, need = layout.inner_row_sizing(train, spec)
+    outer = evaluate(spec).check("layout.spring_outer").bound
+    H = float(layout.mm_up(max(float(need), float(layout.housing_for_parts(spec, train)),
+                               float(layout.housing_for_rim(outer, gb.print_clearance, gb.min_feature)))))
+    D2 = float(layout.outer_row_pitch_diameter(H))
+    return {"gearbox.housing_outer_diameter": H, "bearing.inner_pitch_diameter": float(D1),
+            "bearing.inner_balls": int(layout.ball_count(D1, spec.bearing.ball_diameter)),
+            "bearing.outer_pitch_diameter": D2, "bearing.outer_balls": int(layout.ball_count(D2, spec.bearing.ball_diameter)),
+            "envelope.diameter": float(layout.envelope_diameter_sized(H, motor.diameter, gb.print_clearance))}
 
 
 def _searched(request):
@@ -147,13 +166,11 @@ def test_search_keeps_exactly_the_designs_brute_force_finds_and_ranks_the_best_f
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="search.fits_housing keeps ROOM = 0.5 mm round the spring posts, which "
-                   "evaluate's checks (and the assembly's, cad=True) do not ask for: it drops two designs that pass")
 def test_search_against_brute_force_over_free_lengths_and_shifts():
-    # 3 planet shifts x 3 free lengths x 3 seat offsets (27 designs; the search keeps 16, brute force finds 18:
-    # free length 17.7 mm with the seat at 0.3 of it puts the outer post corner at r = 31.43 mm, inside the
-    # rim's 31.75 mm less the print clearance but not less the search's extra 0.5 mm; with a 9 mm face width
-    # it passes evaluate(spec, cad=True), the assembly's checks included).
+    # 3 planet shifts x 3 free lengths x 3 seat offsets (27 designs). The springs are screened in the room the
+    # Ø80 mm envelope gives (a Ø70 mm housing) and each design's housing then grows to what its springs ask, so
+    # search.fits_housing's extra 0.5 mm round the posts no longer drops a design that passes (free length 17.7 mm
+    # with the seat at 0.3 of it: its outer post corner at r = 31.43 mm asks 2 x (31.43 + 0.25 + 2) -> Ø68 mm).
     _compare_with_brute_force(*_searched(_request(profile_shift_sun=0.0)))
 
 

@@ -139,3 +139,35 @@ def test_a_failed_search_writes_no_empty_files(tmp_path):
     assert written == ["candidates.json"]
     assert sorted(p.name for p in (tmp_path / "out").iterdir() if not p.name.startswith(".")) == ["candidates.json"]
     assert json.loads((tmp_path / "out" / "candidates.json").read_text())["binding"] == binding
+
+
+REQ = synthesis.Path(__file__).resolve().parent.parent / "specs" / "requirements"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["finger", "elbow", "shoulder", "base"])
+def test_joints_of_every_size_design_and_pass_check_cad(tmp_path, name):
+    """Each requirement file designs, and the spec passes `sea check --cad`. Against closed forms: the ring's
+    wall (housing less the ring's root circle m (Zr + 2 (h_f + x_r)), ISO 21771) keeps 4 minimum features, the
+    housing plus the clearance and the 4.75 mm ground wall fits the envelope, which fits diameter_max; the
+    motor's rated torque through N_i^o = Zs / (Zs + Zr) carries m_max g r (the files have no contact force)."""
+    from typer.testing import CliRunner
+
+    from sea_design.cli import app
+
+    runner = CliRunner()
+    out = tmp_path / name
+    res = runner.invoke(app, ["design", str(REQ / f"{name}.toml"), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    res = runner.invoke(app, ["check", str(out / "spec.toml"), "--cad"])
+    assert res.exit_code == 0, res.output
+    spec, request = load_spec(out / "spec.toml"), synthesis.read_request(REQ / f"{name}.toml")
+    gb, env, req = spec.gearbox, spec.envelope, spec.requirements
+    d_f = gb.module * (gb.ring_teeth + 2 * (gb.dedendum_coefficient + gb.profile_shift_ring))
+    assert (gb.housing_outer_diameter - d_f) / 2 >= 4 * gb.min_feature - 1e-9
+    assert gb.housing_outer_diameter + 2 * (gb.print_clearance + 4.75e-3) <= env.diameter + 1e-9
+    assert env.diameter <= request.diameter_max + 1e-9
+    N = gb.sun_teeth / (gb.sun_teeth + gb.ring_teeth)
+    assert spec.motor.rated_torque / N >= req.payload_mass_max * 9.81 * req.joint_radius
+    if name == "base":  # 2 kg x 9.81 x 0.25 m = 4.905 N*m: N_i^o <= 0.75 / 4.905 = 0.1529, more than Ø78 mm gave
+        assert N <= 0.75 / 4.905 and env.diameter > 78e-3
