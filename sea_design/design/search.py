@@ -404,9 +404,16 @@ def enumerate_springs(template, fixed: dict, tau_needed_h: float, od_max: float,
     idx = np.nonzero(ok)[0]
     ok[idx] = fits_housing(template, d[idx], Dm[idx], r[idx], L0[idx], frac[idx] * L0[idx])
     idx = np.nonzero(ok)[0]
-    # Keep the best-screened: stress headroom first (ties in the product favour robust springs).
+    # Keep the best-screened: stress headroom first (ties in the product favour robust springs), an equal share
+    # for each centreline radius, so that a large room's long levers do not crowd out the compact springs a
+    # small module is made of (each radius's best first, then each one's second, ...).
     head = en13906.allowable_shear_stress_static(tensile_strength(d[idx])) / tau_est[idx]
-    idx = idx[np.argsort(-head, kind="stable")][:MAX_SPRINGS]
+    idx = idx[np.argsort(-head, kind="stable")]
+    radius = r[idx]
+    order = np.argsort(radius, kind="stable")  # grouped by radius, each group in headroom order
+    rank = np.empty(len(idx), dtype=int)
+    rank[order] = np.arange(len(idx)) - np.searchsorted(radius[order], radius[order], side="left")
+    idx = idx[np.argsort(rank, kind="stable")][:MAX_SPRINGS]  # each spring's place among those of its radius
     s = frac[idx] * L0[idx]
     if "spring_element.slider_seat_offset" in fixed:
         s = np.full_like(s, fixed["spring_element.slider_seat_offset"])
