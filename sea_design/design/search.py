@@ -342,8 +342,11 @@ def centerline_radii(template) -> tuple:
 OFFSET_FRACTIONS = (0.3, 0.34, 0.4)
 #: Extra free length over the shortest the solid margin allows, [m].
 FREE_LENGTH_EXTRA = (0.5e-3, 1.5e-3, 3.0e-3)
-#: Largest spring-element candidates checked exactly (kept by the coarse screen, best torque first).
-MAX_SPRINGS = 6000
+#: Largest spring-element candidates checked exactly (kept by the coarse screen, best torque first) on the
+#: centreline radii up to COMPACT_RADIUS (the reference housing's, which the search covered before it sized the
+#: housing), and on the radii beyond it that a larger room allows.
+MAX_SPRINGS, MAX_SPRINGS_WIDE = 6000, 3000
+COMPACT_RADIUS = 29e-3
 
 
 @dataclass
@@ -404,16 +407,18 @@ def enumerate_springs(template, fixed: dict, tau_needed_h: float, od_max: float,
     idx = np.nonzero(ok)[0]
     ok[idx] = fits_housing(template, d[idx], Dm[idx], r[idx], L0[idx], frac[idx] * L0[idx])
     idx = np.nonzero(ok)[0]
-    # Keep the best-screened: stress headroom first (ties in the product favour robust springs), an equal share
-    # for each centreline radius, so that a large room's long levers do not crowd out the compact springs a
-    # small module is made of (each radius's best first, then each one's second, ...).
+    # Keep the best-screened: stress headroom first (ties in the product favour robust springs): MAX_SPRINGS on
+    # the radii of a compact module (up to COMPACT_RADIUS), and MAX_SPRINGS_WIDE more on the longer levers a large
+    # room allows, an equal share for each of those radii, so neither crowds out the other.
     head = en13906.allowable_shear_stress_static(tensile_strength(d[idx])) / tau_est[idx]
     idx = idx[np.argsort(-head, kind="stable")]
-    radius = r[idx]
+    compact = r[idx] <= COMPACT_RADIUS + 1e-9
+    wide = idx[~compact]
+    radius = r[wide]
     order = np.argsort(radius, kind="stable")  # grouped by radius, each group in headroom order
-    rank = np.empty(len(idx), dtype=int)
-    rank[order] = np.arange(len(idx)) - np.searchsorted(radius[order], radius[order], side="left")
-    idx = idx[np.argsort(rank, kind="stable")][:MAX_SPRINGS]  # each spring's place among those of its radius
+    rank = np.empty(len(wide), dtype=int)
+    rank[order] = np.arange(len(wide)) - np.searchsorted(radius[order], radius[order], side="left")
+    idx = np.concatenate([idx[compact][:MAX_SPRINGS], wide[np.argsort(rank, kind="stable")][:MAX_SPRINGS_WIDE]])
     s = frac[idx] * L0[idx]
     if "spring_element.slider_seat_offset" in fixed:
         s = np.full_like(s, fixed["spring_element.slider_seat_offset"])
