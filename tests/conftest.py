@@ -52,6 +52,20 @@ def ev():
     return evaluate(REFERENCE)
 
 
+@pytest.fixture(scope="session")
+def reference_mesh(tmp_path_factory):
+    """One `sea mesh` of the reference spec per test process: (its CliRunner result, the output folder).
+
+    Read it, never write into it: the tests that need their own outputs run `sea mesh` themselves.
+    """
+    from typer.testing import CliRunner
+
+    from sea_design.cli import app
+
+    out = tmp_path_factory.mktemp("reference_mesh") / "cad"
+    return CliRunner().invoke(app, ["mesh", str(REFERENCE), "--out", str(out)]), out
+
+
 @pytest.fixture(scope="module")
 def system(ev):
     """The simulator's SEASystem of the reference spec (one per test module)."""

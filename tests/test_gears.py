@@ -288,9 +288,8 @@ def test_parts_watertight_over_valid_specs(teeth, clearance, backlash):
         assert tm.is_watertight and tm.is_volume, name
 
 
-def test_sea_mesh_writes_parts_and_manifest(tmp_path):
-    out = tmp_path / "cad"
-    r = CliRunner().invoke(app, ["mesh", str(reference_spec_path()), "--out", str(out)])
+def test_sea_mesh_writes_parts_and_manifest(reference_mesh):
+    r, out = reference_mesh
     assert r.exit_code == 0, r.output
     manifest = json.loads((out / "manifest.json").read_text())
     for p in manifest["parts"]:

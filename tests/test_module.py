@@ -7,10 +7,8 @@ import math
 import tomllib
 
 import pytest
-from typer.testing import CliRunner
 
 import sea_design
-from sea_design.cli import app
 from sea_design.geometry import assembly as cad
 from sea_design.spec import load_spec, reference_spec_path
 
@@ -114,9 +112,8 @@ def test_wrong_axial_layout_is_caught(tmp_path):
     assert not c.evaluated and "layout.gearbox_length failed" in c.text
 
 
-def test_sea_mesh_whole_module(tmp_path):
-    out = tmp_path / "cad"
-    r = CliRunner().invoke(app, ["mesh", str(reference_spec_path()), "--out", str(out)])
+def test_sea_mesh_whole_module(reference_mesh):
+    r, out = reference_mesh
     assert r.exit_code == 0, r.output
     m = json.loads((out / "manifest.json").read_text())
     assert (out / "assembly.glb").stat().st_size > 0
@@ -125,7 +122,7 @@ def test_sea_mesh_whole_module(tmp_path):
     assert "mri.metal_mass" in m["mri"]
     names = {p["name"]: p for p in m["parts"]}
     assert names["spring_1"]["printed"] is False and names["ground_housing"]["printed"] is True
-    assert not list(tmp_path.glob(".cad.*"))  # no temporary folder left behind
+    assert not list(out.parent.glob(".cad.*"))  # no temporary folder left behind
     assert math.isclose(m["assembly"]["bbox_mm"][1][2] - m["assembly"]["bbox_mm"][0][2], 66.0, abs_tol=1e-3)
 
 

@@ -11,10 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
 import sea_design
-from sea_design.cli import app
 from sea_design.geometry import assembly, export, printing
 from sea_design.geometry.parts import Part
 from sea_design.spec import load_spec, reference_spec_path
@@ -206,9 +204,8 @@ def test_prusa_slicer_slices_every_fdm_plate(fdm, tmp_path):
     _slice_and_check(tmp_path, ps)
 
 
-def test_sea_mesh_writes_the_print_set(tmp_path):
-    out = tmp_path / "cad"
-    r = CliRunner().invoke(app, ["mesh", str(reference_spec_path()), "--out", str(out)])
+def test_sea_mesh_writes_the_print_set(reference_mesh):
+    r, out = reference_mesh
     m = json.loads((out / "manifest.json").read_text())
     assert (out / "print" / "plate-1.3mf").exists() and (out / "print" / "planet.3mf").exists()
     assert "print/plate-1.3mf: " in r.output and "planet x4" in r.output
