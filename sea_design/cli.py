@@ -569,7 +569,8 @@ def sweep(
 def design(
     requirements: Path = typer.Argument(..., metavar="REQUIREMENTS", help="Requirements file (TOML): format_version, name, [requirements], "
                                         "[design]; any spec field given is fixed.", show_default=False),
-    out: Path = typer.Option(..., "--out", "-o", metavar="DIR", help="Folder for spec.toml, candidates.csv/.json and pareto.png."),
+    out: Path = typer.Option(..., "--out", "-o", metavar="DIR", help="Folder for spec.toml, candidates.csv/.json and "
+                      "pareto.png; a search that finds nothing writes candidates.json only."),
     as_json: bool = typer.Option(False, "--json", help="Print {found, spec, objective, derived, binding, yield} only."),
     top: int = typer.Option(50, "--top", min=1, metavar="N", help="Pareto-front designs written to "
                             "candidates.csv/.json (at least 1)."),
