@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 
 import numpy as np
@@ -151,6 +152,17 @@ def test_overlapping_springs_fail_with_name_and_angle(write_spec):
     c = ev.check("spring.clearance")
     assert not c.ok
     assert "spring" in c.text and "deg" in c.text
+    # The angle the text names is where the gap is that small: the element's own clearances (layout_clearances,
+    # checked against brute force below) at that angle give the check's value, and no angle of a fine grid
+    # over the +/-12 deg range gives less.
+    # Here and on the reference.
+    for ev, c in ((ev, c), (evaluate(reference_spec_path()), None)):
+        c = c or ev.check("spring.clearance")
+        theta = math.radians(float(re.search(r"at ([+-]\d+\.\d+) deg\)", c.text).group(1)))
+        lay = ev.curve.layout
+        assert min(g.gap for g in layout_clearances(element_curve(lay, [theta]))) == pytest.approx(c.value, abs=1e-5)
+        grid = np.linspace(-math.radians(12), math.radians(12), 97)
+        assert min(g.gap for g in layout_clearances(element_curve(lay, grid))) >= c.value - 1e-5
 
 
 def test_range_that_drives_a_spring_solid(write_spec):
