@@ -171,3 +171,20 @@ def test_joints_of_every_size_design_and_pass_check_cad(tmp_path, name):
     assert spec.motor.rated_torque / N >= req.payload_mass_max * 9.81 * req.joint_radius
     if name == "base":  # 2 kg x 9.81 x 0.25 m = 4.905 N*m: N_i^o <= 0.75 / 4.905 = 0.1529, more than Ø78 mm gave
         assert N <= 0.75 / 4.905 and env.diameter > 78e-3
+
+
+@pytest.mark.parametrize("clearance_mm", [0.25, 0.4])
+def test_the_motor_check_s_housing_holds_the_encoder_parts(clearance_mm):
+    """The motor screen's housing is the one its envelope diameter holds (housing_room, rounded down), so it must
+    not come out below what the codewheel and the encoder module ask (housing_for_parts). With FDM's 0.4 mm
+    clearance the parts ask 2 x (30.81 + 0.4 + 4 x 0.5) = 66.42 mm: a Ø77 mm envelope (66.42 + 2 x 5.15, rounded
+    up) holds only a Ø66 mm housing (77 - 10.3, rounded down), 0.42 mm short; rounding the housing up to whole
+    millimetres first gives Ø78 mm and a Ø67 mm housing."""
+    template = spec_variant(REF, {"gearbox.print_clearance": clearance_mm * 1e-3,
+                                  "gearbox.min_clearance": min(clearance_mm, 0.2) * 1e-3})
+    need = search.parts_housing(template)
+    motor = load_catalogue().get("Tekceleo WLG-75-R")
+    D = search.envelope_diameter(motor, template)
+    assert float(layout.housing_room(D, clearance_mm * 1e-3)) >= need
+    m = search.check_motors([motor], template)
+    assert m.margins["layout.encoder_radial"][0] >= 0, m.texts["layout.encoder_radial"][0]

@@ -581,7 +581,9 @@ def envelope_diameter(motor, template, fixed=None, housing=None):
     if fixed is not None:
         return fixed
     gb = template.gearbox
-    H = parts_housing(template) if housing is None else housing
+    # A housing is whole mm (the sizing rule): rounded up before the diameter is, so that the housing the
+    # diameter holds (calc.layout.housing_room, rounded down) is never below the one the parts ask.
+    H = float(sizing.mm_up(parts_housing(template))) if housing is None else housing
     return float(sizing.envelope_diameter_sized(H, motor.diameter, gb.print_clearance))
 
 
