@@ -456,7 +456,7 @@ def write_print_set(cad, ps, folder: Path, cache: PackageCache | None = None) ->
     if ps.process == "fdm":  # what needs support, and what is printed without it (bridges, the first layer)
         for n, o in ps.orientations.items():
             entry["parts"][n].update({"support_mm2": round(o.support_mm2, 2), "without_support": o.support_free})
-        entry["support_area_mm2"] = round(sum(o.support_mm2 * o.quantity for o in ps.orientations.values()), 2)
+        entry["support_area_mm2"] = round(ps.support_area_mm2, 2)
         entry["warnings"] = printing.support_warnings(ps)
     return entry
 

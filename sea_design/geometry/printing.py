@@ -88,6 +88,11 @@ class PrintSet:
     unplaced: list[str] = field(default_factory=list)
     section: object = None  # the spec's [print] section it was planned for
 
+    @property
+    def support_area_mm2(self) -> float:
+        """FDM: the area printed on supports, every copy counted [mm^2] (0 for MJF and SLA)."""
+        return sum(o.support_mm2 * o.quantity for o in self.orientations.values())
+
 
 def _print_section(section):
     if section is None:
@@ -453,8 +458,7 @@ def print_checks(cad, ps: PrintSet):
                         f"every printed part fits the {ps.bed_mm[0]:g} x {ps.bed_mm[1]:g} x {ps.bed_mm[2]:g} mm bed"
                         if not ps.unplaced else f"larger than the bed: {', '.join(ps.unplaced)}", "<="))
     if ps.process == "fdm":
-        area = sum(o.support_mm2 * o.quantity for o in ps.orientations.values())
-        derived["print.support_area"] = Derived(area * 1e-6, "m^2", "FDM area printed on supports, every copy "
+        derived["print.support_area"] = Derived(ps.support_area_mm2 * 1e-6, "m^2", "FDM area printed on supports, every copy "
                                                 f"counted ({SUPPORT_RULE})")
     derived["print.plates"] = Derived(float(len(ps.plates)), "1", f"{ps.process.upper()} plates for one module")
     copies = sum(o.quantity for o in ps.orientations.values())
@@ -505,8 +509,21 @@ def stock_profile(bundle: Path, presets=STOCK_FDM) -> dict[str, str]:
     return {k: v for k, v in merged.items() if k not in PRESET_ONLY}
 
 
+def _stock_bundle(ps: PrintSet, s) -> Path | None:
+    """The vendor bundle whose stock presets (:data:`STOCK_FDM`) slice the print set: FDM with a 0.4 mm nozzle and
+    0.2 mm layers where PrusaSlicer's profiles are installed; else None (PrusaSlicer's defaults)."""
+    if ps.process != "fdm" or not math.isclose(s.nozzle * 1e3, 0.4) or not math.isclose(_layer_mm(s), 0.2):
+        return None
+    return _vendor_bundle()
+
+
 def _vendor_bundle() -> Path | None:
     return next((p for p in VENDOR_BUNDLES if p.exists()), None)
+
+
+def _layer_mm(s) -> float:
+    """The layer height sliced, [mm]: the spec's, at most 0.75 x the nozzle."""
+    return min(s.layer_height * 1e3, 0.75 * s.nozzle * 1e3)
 
 
 def slicer_profile(ps: PrintSet, section=None, supports: bool = False) -> str:
@@ -522,11 +539,10 @@ def slicer_profile(ps: PrintSet, section=None, supports: bool = False) -> str:
     """
     s = _print_section(section if section is not None else ps.section)
     bx, by, bz = ps.bed_mm
-    nozzle = s.nozzle * 1e3
-    layer = min(s.layer_height * 1e3, 0.75 * nozzle)
+    nozzle, layer = s.nozzle * 1e3, _layer_mm(s)
     bed = [f"bed_shape = 0x0,{bx:g}x0,{bx:g}x{by:g},0x{by:g}", f"max_print_height = {bz:g}"]
-    bundle = _vendor_bundle()
-    if ps.process == "fdm" and bundle is not None and math.isclose(nozzle, 0.4) and math.isclose(layer, 0.2):
+    bundle = _stock_bundle(ps, s)
+    if bundle is not None:
         stock = stock_profile(bundle)
         stock.update(dict(line.split(" = ", 1) for line in bed))
         stock["support_material"] = "1" if supports else "0"
@@ -542,8 +558,7 @@ def slicer_profile(ps: PrintSet, section=None, supports: bool = False) -> str:
 def profile_name(ps: PrintSet, section=None) -> str:
     """What :func:`slicer_profile` slices with, in words (the report's and the manifest's note)."""
     s = _print_section(section if section is not None else ps.section)
-    if (ps.process == "fdm" and _vendor_bundle() is not None and math.isclose(s.nozzle * 1e3, 0.4)
-            and math.isclose(min(s.layer_height, 0.75 * s.nozzle) * 1e3, 0.2)):
+    if _stock_bundle(ps, s) is not None:
         return ("PrusaSlicer's stock " + " / ".join(name for _, name in STOCK_FDM)
                 + " presets on the spec's bed, supports on for the plates whose parts need them")
     return (f"PrusaSlicer's defaults with the spec's {s.nozzle * 1e3:g} mm nozzle and {s.layer_height * 1e3:g} mm "

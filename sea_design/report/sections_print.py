@@ -102,7 +102,7 @@ def printing(d: Design) -> Section:
         text += f" Larger than the bed: {', '.join(ps.unplaced)}."
     warnings = support_warnings(ps)
     if ps.process == "fdm":
-        total = sum(o.support_mm2 * o.quantity for o in ps.orientations.values())
+        total = ps.support_area_mm2
         text += (f" Supports: {total:.0f} mm^2 in all" + (" (" + "; ".join(
             f"{w['part']} {w['support_mm2']:.0f} mm^2" for w in warnings) + "): a warning, not a failed check; "
             "the plates with these parts are sliced with supports on." if warnings else
