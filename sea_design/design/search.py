@@ -20,7 +20,7 @@ import numpy as np
 from sea_design.calc import actuator, springs as en13906
 from sea_design.calc.batch import evaluate_table
 from sea_design.calc import layout as sizing
-from sea_design.calc.layout import GROUND_WALL, axial_needs, module_layout, post_corners, radial_box  # noqa: F401
+from sea_design.calc.layout import axial_needs, module_layout, post_corners, radial_box
 from sea_design.calc.planetary import gear_train
 from sea_design.calc.spring_element import layout_fits, layout_symmetric, rate_small_angle
 from sea_design.spec.tolerances import spec_variant
@@ -603,8 +603,8 @@ def check_motors(motors, template, fixed_diameter=None, fixed_housing=None) -> M
     D = np.array([envelope_diameter(m, template, fixed_diameter, fixed_housing) for m in motors])
     c, H_room = template.gearbox.print_clearance, template.gearbox.housing_outer_diameter
     H = np.minimum(sizing.housing_room(D, c), H_room) if fixed_housing is None else np.full(len(D), fixed_housing)
-    table |= {k: np.array([_housing_fields(template, h, d)[k] for h, d in zip(H, D)])
-              for k in _housing_fields(template, H_room, D[0] if len(D) else 0.0)}
+    rows = [_housing_fields(template, h, d) for h, d in zip(H, D)]
+    table |= {k: np.array([r[k] for r in rows]) for k in (rows[0] if rows else {})}
     res = evaluate_table(template, table)
     ids = [k for k in MOTOR_CHECKS if k in res.checks]
     margins = {k: np.where(res.checks[k].applies & res.checks[k].evaluated, res.checks[k].margin, np.inf) for k in ids}
@@ -712,6 +712,15 @@ def combine_motor(i_motor: int, motor, tr: Trains, sp: Springs, template, rules:
     return Combination(np.full(ti.size, i_motor), ti, si, figures, margins)
 
 
+def housing_need(template, train_housing, spring_housing=0.0, spread: Spread = NO_SPREAD):
+    """The smallest gearbox housing outer diameter a design asks, whole mm, [m]: its train's (ring wall, bearing
+    rows) and the bought parts' inside the rim (parts_housing), with the printed housing's spread (its radius
+    strays by half its diameter's, which the ring's wall and the parts' room keep), and its springs' (the rim over
+    the outermost coil, which holds the spread with the springs' own already, _check_springs)."""
+    spare = spread.allowance(("gearbox.housing_outer_diameter", template.gearbox.housing_outer_diameter))
+    return sizing.mm_up(np.maximum(np.maximum(train_housing, parts_housing(template)) + spare, spring_housing))
+
+
 def design_diameters(motor, train_housing, spring_housing, mot: Motors, i_motor: int, goal: dict, template,
                      spread: Spread = NO_SPREAD):
     """Each design's gearbox housing outer diameter and envelope diameter, [m], and the margin of the housing
@@ -720,10 +729,7 @@ def design_diameters(motor, train_housing, spring_housing, mot: Motors, i_motor:
     the motor's (calc.layout.envelope_diameter_sized). A housing or envelope diameter the file fixes is kept.
     The fourth value is z sigma of the envelope diameter's spread, which its bound keeps."""
     c, room = template.gearbox.print_clearance, template.gearbox.housing_outer_diameter
-    # printed: the housing's radius strays by half its diameter's spread, which the ring's wall and the parts'
-    # room keep (the springs' need holds it with their own spread already, _check_springs)
-    spare = spread.allowance(("gearbox.housing_outer_diameter", room))
-    need = sizing.mm_up(np.maximum(np.maximum(train_housing, parts_housing(template)) + spare, spring_housing))
+    need = housing_need(template, train_housing, spring_housing, spread)
     H = np.full(need.shape, room) if goal.get("housing") is not None else need
     if goal.get("diameter") is not None:
         D = np.full(need.shape, goal["diameter"])

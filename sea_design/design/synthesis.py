@@ -858,8 +858,7 @@ def _drive_levers(request, template, goal, trains, binding, spread=search.NO_SPR
         ok = far.N_io <= ratio
         if not ok.any():
             return None
-        spare = spread.allowance(("gearbox.housing_outer_diameter", wide.gearbox.housing_outer_diameter))
-        H = float(search.sizing.mm_up(max(float(np.min(far.housing[ok])) + spare, search.parts_housing(template))))
+        H = float(search.housing_need(wide, float(np.min(far.housing[ok])), spread=spread))
         fit = [m for m in motors if m.rated_torque / ratio >= goal["torque"] * (1 - 1e-9)]
         return min((search.envelope_diameter(m, template, housing=H) for m in fit), default=None)
 
