@@ -289,11 +289,11 @@ def _printed_mesh(A: ArraySpec, b: Checks, t, has):
              applies=has)
     b.derive("gearbox.contact_ratio_planet_ring", eps_pr, "1", "transverse contact ratio, planet-ring, printed tips",
              applies=has)
-    inside = tip_inside_base(t, delta)
-    tips = printed_tip_diameters(t, delta)
+    flanks = _once(lambda: (tip_inside_base(t, delta), printed_tip_diameters(t, delta)))  # read for texts only
 
     def no_flank(pair):
         def detail(i):
+            inside, tips = flanks()
             gone = [f"{w} printed tip {_at(tips[w], i) * 1e3:.4f} mm inside its base circle "
                     f"{_at(t.d_b[w], i) * 1e3:.4f} mm" for w in pair if bool(_at(inside[w], i))]
             if gone:

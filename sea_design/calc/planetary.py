@@ -262,11 +262,10 @@ def printed_contact_ratios(train: GearTrain, delta):
     d_a = printed_tip_diameters(train, delta)
     m, a = train.m, train.alpha
     inside = tip_inside_base(train, delta)
-    with np.errstate(invalid="ignore"):
-        eps_sp = gears.contact_ratio_external(d_a["sun"], train.d_b["sun"], d_a["planet"], train.d_b["planet"],
-                                              train.a_sp, train.alpha_w_sp, m, a)
-        eps_pr = gears.contact_ratio_internal(d_a["planet"], train.d_b["planet"], d_a["ring"], train.d_b["ring"],
-                                              train.a_pr, train.alpha_w_pr, m, a)
+    eps_sp = gears.contact_ratio_external(d_a["sun"], train.d_b["sun"], d_a["planet"], train.d_b["planet"],
+                                          train.a_sp, train.alpha_w_sp, m, a)
+    eps_pr = gears.contact_ratio_internal(d_a["planet"], train.d_b["planet"], d_a["ring"], train.d_b["ring"],
+                                          train.a_pr, train.alpha_w_pr, m, a)
     # Tips that do not overlap along the line of action give a negative path of contact: no contact either.
     return (np.where(inside["sun"] | inside["planet"], 0.0, np.maximum(eps_sp, 0.0)),
             np.where(inside["planet"] | inside["ring"], 0.0, np.maximum(eps_pr, 0.0)))

@@ -627,6 +627,11 @@ class Candidate:
     sweep_reasons: list[str] = field(default_factory=list)  # the simulator's reason per sweep run ('' if stable)
 
     @property
+    def reasons(self) -> list[str]:
+        """The simulator's reason for each run of the inertia sweep ('' where stable or not recorded)."""
+        return self.sweep_reasons or [""] * len(self.sweep)
+
+    @property
     def met(self) -> bool:
         return all(c.ok for c in self.constraints)
 
@@ -634,7 +639,7 @@ class Candidate:
         lin = self.figures.summary()
         return {"parameters": self.parameters, "linear": lin, "scenario": self.scenario,
                 "inertia_sweep": [{"inertia": m, "stable": s, "verdict": v, **({"reason": r} if r else {})}
-                                  for (m, s, v), r in zip(self.sweep, self.sweep_reasons or [""] * len(self.sweep))]}
+                                  for (m, s, v), r in zip(self.sweep, self.reasons)]}
 
 
 def simulate_candidate(system, scenario, controller: str, rng: TuningRange, duty=None):
@@ -733,8 +738,7 @@ def constraints_of(c: Candidate, controller: str, rng: TuningRange, k_s: float, 
 
 def unstable_runs(c: Candidate) -> list[tuple[float, str, str]]:
     """(m_e, verdict, the simulator's reason) of each run of the inertia sweep that is not stable."""
-    reasons = c.sweep_reasons or [""] * len(c.sweep)
-    return [(m, v, r) for (m, ok, v), r in zip(c.sweep, reasons) if not ok]
+    return [(m, v, r) for (m, ok, v), r in zip(c.sweep, c.reasons) if not ok]
 
 
 def tuning_levers(result: "TuningResult") -> list[str]:
