@@ -749,7 +749,7 @@ def tuning_levers(result: "TuningResult") -> list[str]:
     stiffer spring (the deflection per N*m falls as 1/k_s) or a range that ends at the loads the joint carries.
 
     >>> from types import SimpleNamespace as NS
-    >>> after = NS(sweep=[(0.1, False, "diverged")], sweep_reasons=["spring deflection 2.5 rad"],
+    >>> after = NS(sweep=[(0.1, False, "diverged")], reasons=["spring deflection 2.5 rad"],
     ...            figures=NS(bandwidth=268.0))
     >>> r = NS(grid=NS(plant=NS(k_s=1.12)), after=after, range=NS(inertia=(1e-4, 0.1)),
     ...        binding=[NS(id="scenario.stable_over_inertia")])
